@@ -1,0 +1,26 @@
+"""ament_python package quad_sim; also installs with plain pip."""
+from setuptools import find_packages, setup
+
+package_name = 'quad_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['numpy', 'quad_common'],
+    extras_require={'test': ['pytest']},
+    zip_safe=True,
+    maintainer='quad-eso-mpc maintainers',
+    maintainer_email='maintainers@quad-eso-mpc.invalid',
+    description='Quadrotor plant simulator (6-DOF rigid body, rotor-level wind effect) and its lockstep rclpy node.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'plant = quad_sim.plant_node:main',
+        ],
+    },
+)

@@ -1,0 +1,26 @@
+"""ament_python package quad_wind; also installs with plain pip."""
+from setuptools import find_packages, setup
+
+package_name = 'quad_wind'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['numpy', 'scipy', 'quad_common'],
+    extras_require={'test': ['pytest']},
+    zip_safe=True,
+    maintainer='quad-eso-mpc maintainers',
+    maintainer_email='maintainers@quad-eso-mpc.invalid',
+    description='Dryden turbulence (paper and MIL-HDBK-1797 forms) and its rclpy wind publisher.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'wind = quad_wind.wind_node:main',
+        ],
+    },
+)

@@ -247,7 +247,14 @@ ATTITUDE_CONTROL = (
 
 RECORDER = (
     _s('storage', 'mcap', "bag storage plugin: 'mcap' (default) or 'sqlite3'", ('mcap', 'sqlite3')),
-    _s('bag_path', '', 'bag folder to create (must not exist)'),
+    _s('bag_path', '', "bag folder to create (must not exist; '' = quad_bag_<date>_<time> in "
+       'the working directory)'),
+    _s('topics', '', "comma-separated topic names to record, relative to the node's namespace "
+       "or absolute ('' = every topic of the graph and /clock)"),
+    _s('metadata_json', '', "JSON object of the run's resolved parameters, stored in the bag "
+       "as custom data 'quad_eso_mpc.parameters' ('' = none)"),
+    _s('run_json', '', 'JSON object describing the run (scenario, seed, parameter_hash, '
+       "wall_time, ...), stored as custom data 'quad_eso_mpc.run' ('' = none)"),
 )
 
 #: The parameters each node declares, by node name.

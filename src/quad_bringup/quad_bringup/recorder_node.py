@@ -1,0 +1,356 @@
+"""Recorder node: writes every topic of the graph (and /clock) to a rosbag2 bag.
+
+Raw subscriptions (``raw=True``: the CDR bytes go to the bag without a deserialize/serialize
+round trip), reliable, KEEP_LAST with depth ``topics.LOCKSTEP_DEPTH`` for every topic, /clock
+included (the plant publishes it reliable with that depth), so a plant running far faster than
+real time loses nothing as long as the recorder keeps up (it is much faster than the graph:
+see ``bench_stamps`` and the report).  Each message's bag timestamp is its simulated step time:
+the header stamp (Odometry, WrenchStamped), element 0 of a Float64MultiArray, the clock value of
+/clock, read straight from the CDR bytes (no deserialization; checked against rclpy's
+deserializer in the tests).
+
+Parameters (``quad_common.parameters.RECORDER``): ``bag_path``, ``storage`` ('mcap' or
+'sqlite3'), ``topics`` (comma-separated, '' = all), ``metadata_json`` and ``run_json`` (stored as
+the bag's custom data ``quad_eso_mpc.parameters`` / ``quad_eso_mpc.run``; both may be set at run
+time, the value at close is stored).  The bag is closed cleanly by ``close()`` /
+``destroy_node()``, on Ctrl-C and on SIGTERM.
+
+Run: ``python -m quad_bringup.recorder_node --ros-args -r __ns:=/quad -p bag_path:=run1``, or
+construct :class:`RecorderNode` next to other nodes in one process (kwargs go to ``Node``).
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import signal
+import struct
+import sys
+import time
+from typing import Any, Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from quad_common import topics
+from quad_common.ros_params import InvalidParametersExit, declare_and_validate
+
+from .bag import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError, BagWriter
+
+NODE_NAME = 'recorder'
+
+#: QoS of every recorded topic (step topics and /clock alike).
+RECORD_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=topics.LOCKSTEP_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+# --------------------------------------------------------------------------------------------
+# Step time straight from CDR bytes
+# --------------------------------------------------------------------------------------------
+# A serialized message starts with a 4-byte encapsulation header (byte 1: 0x01 little endian
+# CDR, 0x00 big endian); alignment is relative to the end of that header.
+
+_LE_TIME = struct.Struct('<iI')
+_BE_TIME = struct.Struct('>iI')
+
+
+class StampError(ValueError):
+    """The step time could not be read from a message."""
+
+
+def _endian(raw: bytes) -> bool:
+    if len(raw) < 4 or raw[0] != 0 or raw[1] not in (0, 1):
+        raise StampError(f'unsupported CDR encapsulation {bytes(raw[:2]).hex()}')
+    return raw[1] == 1
+
+
+def time_stamp_ns(raw: bytes) -> int:
+    """Nanoseconds of a message whose first field is a builtin_interfaces/Time: a std_msgs/Header
+    first (Odometry, WrenchStamped: header.stamp) or rosgraph_msgs/Clock (clock)."""
+    le = _endian(raw)
+    if len(raw) < 12:
+        raise StampError('message too short for a time stamp')
+    sec, nsec = (_LE_TIME if le else _BE_TIME).unpack_from(raw, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+def _align(p: int, n: int) -> int:
+    return 4 + ((p - 4 + n - 1) & ~(n - 1))
+
+
+def array_first_offset(raw: bytes) -> int:
+    """Byte offset of ``data[0]`` in a serialized std_msgs/Float64MultiArray."""
+    le = _endian(raw)
+    u32 = struct.Struct('<I' if le else '>I').unpack_from
+    try:
+        p = 4
+        (ndim,) = u32(raw, p)
+        p += 4
+        for _ in range(ndim):
+            p = _align(p, 4)
+            (n,) = u32(raw, p)          # label length including the NUL
+            p = _align(p + 4 + n, 4) + 8  # size, stride
+        p = _align(p, 4) + 4            # data_offset
+        (n,) = u32(raw, p)
+        p += 4
+    except struct.error:
+        raise StampError('truncated Float64MultiArray') from None
+    if n == 0:
+        raise StampError('Float64MultiArray without data (no step time)')
+    p = _align(p, 8)
+    if p + 8 > len(raw):
+        raise StampError('truncated Float64MultiArray')
+    return p
+
+
+class ArrayStamp:
+    """Step time (ns) of Float64MultiArray messages: ``round(data[0] * 1e9)``.
+
+    The bytes before ``data[0]`` depend only on the layout (labels, sizes, data length), which is
+    fixed per topic, so the offset found by walking the first message is reused for every
+    message that starts with the same bytes (one ``memcmp``); any other message is walked again.
+    """
+
+    def __init__(self) -> None:
+        self._prefix = b''
+        self._offset = 0
+        self._f64 = struct.Struct('<d')
+
+    def __call__(self, raw: bytes) -> int:
+        off = self._offset
+        if not off or raw[:off] != self._prefix:
+            off = array_first_offset(raw)
+            self._prefix, self._offset = bytes(raw[:off]), off
+            self._f64 = struct.Struct('<d' if raw[1] == 1 else '>d')
+        (t,) = self._f64.unpack_from(raw, off)
+        if not math.isfinite(t):
+            raise StampError(f'non-finite step time {t}')
+        return int(round(t * 1e9))
+
+
+def stamp_function(topic: topics.Topic) -> Callable[[bytes], int]:
+    """The raw-bytes step-time reader of ``topic``'s type."""
+    if topic.type == 'std_msgs/msg/Float64MultiArray':
+        return ArrayStamp()
+    if topic.type in ('nav_msgs/msg/Odometry', 'geometry_msgs/msg/WrenchStamped',
+                      'rosgraph_msgs/msg/Clock'):
+        return time_stamp_ns
+    raise ValueError(f'no step time for type {topic.type}')
+
+
+def message_class(type_name: str) -> type:
+    """'nav_msgs/msg/Odometry' -> nav_msgs.msg.Odometry."""
+    pkg, sub, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{sub}'), name)
+
+
+# --------------------------------------------------------------------------------------------
+# The node
+# --------------------------------------------------------------------------------------------
+
+def default_bag_path() -> str:
+    return time.strftime('quad_bag_%Y_%m_%d-%H_%M_%S')
+
+
+class RecorderNode(Node):
+    """Records the graph's topics to a bag; ``close()`` (or ``destroy_node``) finishes it."""
+
+    def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.params = declare_and_validate(self, 'recorder', mutable=('metadata_json', 'run_json'))
+        for key in ('metadata_json', 'run_json'):
+            self._json_param(key, self.params[key], fatal=True)
+        self._selected = self._select_topics(self.params['topics'])
+        path = self.params['bag_path'] or default_bag_path()
+        try:
+            self.writer = BagWriter(path, self.params['storage'])
+        except BagError as err:
+            self.get_logger().fatal(str(err))
+            raise InvalidParametersExit(f'{self.get_name()}: {err}') from None
+        self.bag_path = str(self.writer.path)
+        self._closed = False
+        self._bad: dict[str, int] = {}
+        self._wall_first: float | None = None
+        self._wall_last: float | None = None
+        self._wall_start = time.time()
+        self._subs = []
+        for topic in self._selected:
+            name = self.resolve_topic_name(topic.name)
+            conn = self.writer.add_topic(name, topic.type)
+            cb = self._make_callback(name, conn, stamp_function(topic))
+            self._subs.append(self.create_subscription(
+                message_class(topic.type), name, cb, RECORD_QOS, raw=True))
+        self.get_logger().info(
+            f'recording {len(self._subs)} topics to {self.bag_path} ({self.params["storage"]})')
+
+    # ---- set-up helpers ------------------------------------------------------------------
+    def _select_topics(self, spec: str) -> list[topics.Topic]:
+        if not spec.strip():
+            return list(topics.ALL)
+        by_name: dict[str, topics.Topic] = {}
+        for t in topics.ALL:
+            by_name[t.name] = t
+            by_name[self.resolve_topic_name(t.name)] = t
+        out: list[topics.Topic] = []
+        for raw in spec.split(','):
+            name = raw.strip()
+            if not name:
+                continue
+            t = by_name.get(name)
+            if t is None:
+                msg = (f"invalid parameter 'topics' = {spec!r}: {name!r} is not a topic of the "
+                       f"graph (allowed: {', '.join(x.name for x in topics.ALL)})")
+                self.get_logger().fatal(msg)
+                raise InvalidParametersExit(f'{self.get_name()}: {msg}')
+            if t not in out:
+                out.append(t)
+        return out
+
+    def _json_param(self, key: str, text: str, fatal: bool = False) -> str | None:
+        if not text:
+            return None
+        try:
+            value = json.loads(text)
+            if not isinstance(value, dict):
+                raise ValueError('not a JSON object')
+        except ValueError as err:
+            msg = f"invalid parameter '{key}' = {text[:60]!r}: allowed a JSON object ({err})"
+            if fatal:
+                self.get_logger().fatal(msg)
+                raise InvalidParametersExit(f'{self.get_name()}: {msg}') from None
+            self.get_logger().error(msg + '; not stored')
+            return None
+        return text
+
+    def _make_callback(self, name: str, conn: Any, stamp: Callable[[bytes], int]):
+        write = self.writer.write_connection
+        clock_now = self.get_clock().now
+
+        def callback(raw: bytes) -> None:
+            try:
+                t_ns = stamp(raw)
+            except (StampError, struct.error, IndexError) as err:
+                t_ns = clock_now().nanoseconds
+                n = self._bad.get(name, 0)
+                self._bad[name] = n + 1
+                if n == 0:
+                    self.get_logger().warning(f'{name}: {err}; recorded at node time instead')
+            try:
+                write(conn, t_ns, raw)
+            except BagError:
+                return  # closed: late message during shutdown
+            now = time.time()
+            if self._wall_first is None:
+                self._wall_first = now
+            self._wall_last = now
+
+        return callback
+
+    # ---- results -------------------------------------------------------------------------
+    @property
+    def counts(self) -> dict[str, int]:
+        """Messages written so far, by resolved topic name."""
+        return dict(self.writer.counts)
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def close(self) -> None:
+        """Store the custom data and close the bag (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        for sub in self._subs:
+            try:
+                self.destroy_subscription(sub)
+            except Exception:
+                pass
+        self._subs = []
+        for key, custom in (('metadata_json', PARAMETERS_KEY), ('run_json', RUN_KEY)):
+            try:
+                text = self.get_parameter(key).value
+            except Exception:
+                text = self.params[key]
+            text = self._json_param(key, text)
+            if text:
+                self.writer.set_custom_data(custom, text)
+        wall_end = time.time()
+        info = {
+            'bag_path': self.bag_path, 'storage': self.params['storage'],
+            'message_counts': self.counts, 'unstamped_messages': dict(self._bad),
+            'wall_start': self._wall_start, 'wall_end': wall_end,
+            'wall_first_message': self._wall_first, 'wall_last_message': self._wall_last,
+            'wall_time': (None if self._wall_first is None
+                          else self._wall_last - self._wall_first),
+        }
+        self.writer.set_custom_data(RECORDER_KEY, json.dumps(info, sort_keys=True))
+        self.writer.close()
+        total = sum(info['message_counts'].values())
+        try:
+            self.get_logger().info(f'closed {self.bag_path}: {total} messages on '
+                                   f'{len(info["message_counts"])} topics')
+        except Exception:
+            pass
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+class _Terminated(Exception):
+    """Raised by the SIGTERM handler in the main thread."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise _Terminated()
+
+
+def make_executor(context: Any = None):
+    """The fastest available executor: rclpy's EventsExecutor, else SingleThreadedExecutor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the recorder until Ctrl-C, SIGTERM or ROS shutdown; the bag is always closed."""
+    # Installed before rclpy.init: rclpy's own SIGTERM handler (which wakes and shuts down the
+    # executor) chains to this one, which then unwinds the main thread.
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        rclpy.init(args=args)
+    except Exception as err:  # unparsable --ros-args: one line, no traceback
+        signal.signal(signal.SIGTERM, previous)
+        print(f'recorder: error: {" ".join(str(err).split())}', file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = RecorderNode()
+        executor = make_executor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException, _Terminated):
+        pass
+    except SystemExit as exc:  # parameter errors: already logged
+        code = exc.code if isinstance(exc.code, int) else 2
+    finally:
+        signal.signal(signal.SIGTERM, _on_sigterm)  # a second TERM during close still unwinds
+        if node is not None:
+            try:
+                node.destroy_node()
+            except _Terminated:
+                node.close()
+        rclpy.try_shutdown()
+        signal.signal(signal.SIGTERM, previous)
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

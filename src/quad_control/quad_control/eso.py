@@ -1,0 +1,82 @@
+"""Third-order linear extended state observer (LESO), eq 21-22 of Lv, Yang, Chai (2019).
+
+Continuous model ``E' = A E + e2 (b u) - D g + L (y - E1)`` with ``A`` the chain of
+integrators, ``L = [3 w0, 3 w0^2, w0^3]`` (bandwidth parameterisation, Gao 2003), so the error
+dynamics ``A - L C`` have a triple pole at ``-w0``.  Discretised by forward Euler (default) or
+exactly (zero-order hold on ``b u``, ``y`` and ``g`` over the step).
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+#: SPEC section 6: the closed loop was seen to diverge at w0 dt = 1.2 although the observer
+#: alone is stable there, so bandwidths beyond w0 dt = 0.5 are refused.
+MAX_BANDWIDTH_STEP = 0.5
+
+
+class ObserverError(ValueError):
+    """An observer setting that is unstable or outside the validated range."""
+
+
+class LinearESO:
+    """One axis: state [output, its rate, total disturbance]; ``update`` once per step."""
+
+    def __init__(self, bandwidth: float, dt: float, discretisation: str = 'euler',
+                 gravity: float = 0.0) -> None:
+        if not (bandwidth > 0.0 and dt > 0.0):
+            raise ObserverError(f'observer bandwidth {bandwidth} and dt {dt} must be positive')
+        if bandwidth * dt > MAX_BANDWIDTH_STEP:
+            raise ObserverError(
+                f'observer bandwidth {bandwidth:g} rad/s is too high for dt = {dt:g} s: '
+                f'w0 dt = {bandwidth * dt:g} > {MAX_BANDWIDTH_STEP} (allowed w0 <= '
+                f'{MAX_BANDWIDTH_STEP / dt:g} rad/s)')
+        w0 = bandwidth
+        gain = np.array([3.0 * w0, 3.0 * w0 ** 2, w0 ** 3])
+        a_cl = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+        a_cl[:, 0] -= gain
+        if discretisation == 'euler':
+            ad = np.eye(3) + dt * a_cl
+            gd = dt * np.eye(3)
+        elif discretisation == 'zoh':
+            # Van Loan style block exponential: [[F, I], [0, 0]] dt -> [[Ad, Gd], [0, I]]
+            block = np.zeros((6, 6))
+            block[:3, :3] = a_cl
+            block[:3, 3:] = np.eye(3)
+            ex = scipy.linalg.expm(block * dt)
+            ad, gd = ex[:3, :3], ex[:3, 3:]
+        else:
+            raise ObserverError(f"unknown observer discretisation {discretisation!r} "
+                                "(allowed 'euler', 'zoh')")
+        radius = max(abs(np.linalg.eigvals(ad)))
+        if radius >= 1.0:
+            raise ObserverError(f'observer unstable at bandwidth {bandwidth:g} rad/s, '
+                                f'dt = {dt:g} s: spectral radius {radius:.4f} >= 1')
+        self.bandwidth = bandwidth
+        self.dt = dt
+        self.spectral_radius = float(radius)
+        self.state_matrix = ad
+        # E+ = Ad E + Gd (e2 (b u - g) + L y): fold the input columns into three vectors
+        self._ad = tuple(float(v) for v in ad.ravel())
+        self._gu = tuple(float(v) for v in gd[:, 1])           # multiplies (b u - g)
+        self._gy = tuple(float(v) for v in gd @ gain)          # multiplies y
+        self._gravity = float(gravity)
+        self.state = (0.0, 0.0, 0.0)
+
+    def reset(self, output: float, rate: float = 0.0, disturbance: float = 0.0) -> None:
+        """Start from a measured output and rate (the disturbance estimate from zero)."""
+        self.state = (float(output), float(rate), float(disturbance))
+
+    @property
+    def disturbance(self) -> float:
+        return self.state[2]
+
+    def update(self, y: float, bu: float) -> None:
+        """Advance one step with measured output ``y`` and applied input ``b u``."""
+        e1, e2, e3 = self.state
+        a = self._ad
+        drive = bu - self._gravity
+        gu, gy = self._gu, self._gy
+        self.state = (a[0] * e1 + a[1] * e2 + a[2] * e3 + gu[0] * drive + gy[0] * y,
+                      a[3] * e1 + a[4] * e2 + a[5] * e3 + gu[1] * drive + gy[1] * y,
+                      a[6] * e1 + a[7] * e2 + a[8] * e3 + gu[2] * drive + gy[2] * y)

@@ -1,0 +1,148 @@
+"""Linear MPC of eq 19-20 / 30-31 (Lv, Yang, Chai 2019): prediction matrices, closed form, OSQP.
+
+Cost over the predicted error ``x(k+j)`` and inputs ``u(k+j)``:
+``sum_{j=1..N2} x^T Q x + sum_{j=0..Nu-1} u^T R u``, inputs after ``Nu`` held at the last
+value.  Stacking ``X = P x(k) + H U`` gives the unconstrained minimiser
+``U = -(H^T Qbar H + Rbar)^-1 H^T Qbar P x(k)``; receding horizon applies ``U[0]``.
+
+The position models have a time-varying input gain (``B = b B0`` with ``b = uz/m`` or
+``U1/m``).  With ``G = H0^T Qbar H0`` and ``R^-1/2 G R^-1/2 = V diag(l) V^T`` factored once,
+``(b^2 G + Rbar)^-1`` is ``R^-1/2 V diag(1 / (b^2 l + 1)) V^T R^-1/2``, so each step's first
+move costs a few dozen flops instead of a fresh solve (exactly the same minimiser).
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import osqp
+import scipy.sparse as sparse
+
+
+class MPCError(RuntimeError):
+    """The constrained solver did not return a usable solution."""
+
+
+def prediction_matrices(a: np.ndarray, b: np.ndarray, n2: int, nu: int
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """``P`` (n2 n x n) and ``H`` (n2 n x nu m) with inputs after ``nu`` held at the last."""
+    a = np.atleast_2d(np.asarray(a, float))
+    b = np.asarray(b, float).reshape(a.shape[0], -1)
+    n, m = b.shape
+    if not (1 <= nu <= n2):
+        raise ValueError(f'horizons must satisfy 1 <= Nu <= N2 (got N2={n2}, Nu={nu})')
+    powers = [np.eye(n)]
+    for _ in range(n2):
+        powers.append(a @ powers[-1])
+    p = np.vstack(powers[1:])
+    h = np.zeros((n2 * n, nu * m))
+    for j in range(1, n2 + 1):          # predicted step k + j
+        for i in range(j):              # input u(k + i) acts through A^(j-1-i) B
+            col = min(i, nu - 1)
+            h[(j - 1) * n:j * n, col * m:(col + 1) * m] += powers[j - 1 - i] @ b
+    return p, h
+
+
+class LinearMPC:
+    """Unconstrained MPC for ``x+ = A x + b B0 u`` with scalar input gain ``b`` (may vary)."""
+
+    def __init__(self, a: np.ndarray, b0: np.ndarray, q: Sequence[float], r: Sequence[float],
+                 n2: int, nu: int) -> None:
+        self.a = np.atleast_2d(np.asarray(a, float))
+        self.b0 = np.asarray(b0, float).reshape(self.a.shape[0], -1)
+        n, m = self.b0.shape
+        self.n, self.m, self.n2, self.nu = n, m, n2, nu
+        q = np.asarray(q, float)
+        r = np.asarray(r, float).ravel()
+        if q.ndim == 1:
+            q = np.diag(q)
+        if r.size == 1:
+            r = np.full(m, r[0])
+        if np.any(r <= 0):
+            raise ValueError('input weights must be positive')
+        self.p, self.h0 = prediction_matrices(self.a, self.b0, n2, nu)
+        self.qbar = np.kron(np.eye(n2), q)
+        self.rbar = np.diag(np.tile(r, nu))
+        self.g = self.h0.T @ self.qbar @ self.h0            # H0' Qbar H0
+        self.f = self.h0.T @ self.qbar @ self.p             # H0' Qbar P
+        # Factor once: R^-1/2 G R^-1/2 = V diag(lam) V^T
+        r_isqrt = np.diag(1.0 / np.sqrt(np.diag(self.rbar)))
+        lam, v = np.linalg.eigh(r_isqrt @ self.g @ r_isqrt)
+        left = r_isqrt @ v                                   # (nu m) x (nu m)
+        right = v.T @ r_isqrt @ self.f                       # (nu m) x n
+        self._lam = tuple(float(x) for x in lam)
+        # first move, row j of input: u0_j = -b sum_i left[j, i] (right[i] . x) / (b^2 lam_i + 1)
+        self._rows = [tuple(tuple(float(left[j, i] * right[i, k]) for k in range(n))
+                            for i in range(nu * m)) for j in range(m)]
+
+    def dense_sequence(self, x: Sequence[float], b: float = 1.0) -> np.ndarray:
+        """Whole optimal input sequence by an explicit solve (reference implementation)."""
+        h = b * self.h0
+        lhs = h.T @ self.qbar @ h + self.rbar
+        return -np.linalg.solve(lhs, h.T @ self.qbar @ self.p @ np.asarray(x, float))
+
+    def gain(self, b: float = 1.0) -> np.ndarray:
+        """Feedback gain ``K`` (m x n) with first move ``u0 = -K x``."""
+        out = np.zeros((self.m, self.n))
+        for j, rows in enumerate(self._rows):
+            for lam, row in zip(self._lam, rows):
+                out[j] += b * np.asarray(row) / (b * b * lam + 1.0)
+        return out
+
+    def first_move(self, x: Sequence[float], b: float = 1.0) -> float:
+        """First input of the optimal sequence for a single-input model (hot path)."""
+        bb = b * b
+        total = 0.0
+        for lam, row in zip(self._lam, self._rows[0]):
+            acc = 0.0
+            for c, xi in zip(row, x):
+                acc += c * xi
+            total += acc / (bb * lam + 1.0)
+        return -b * total
+
+
+class ConstrainedMPC:
+    """The same QP with box bounds on every input move, solved by OSQP (set up once).
+
+    ``1/2 U^T (2 (b^2 G + Rbar)) U + (2 b F x)^T U`` s.t. ``lower <= U <= upper``; each step
+    only the data change (``Px``, ``q``, ``l``, ``u``) and OSQP warm starts from the last.
+    """
+
+    def __init__(self, mpc: LinearMPC, eps: float = 1e-7) -> None:
+        self.mpc = mpc
+        size = mpc.nu * mpc.m
+        self._triu = np.triu_indices(size)
+        pattern = sparse.csc_matrix(np.triu(np.ones((size, size))))
+        # csc data order of an upper-triangular dense pattern: column by column
+        rows, cols = pattern.nonzero()
+        order = np.lexsort((rows, cols))
+        self._p_index = (rows[order], cols[order])
+        self._solver = osqp.OSQP()
+        p0 = self._p_data(1.0)
+        self._solver.setup(sparse.csc_matrix((p0, (self._p_index[0], self._p_index[1])),
+                                             shape=(size, size)),
+                           np.zeros(size), sparse.identity(size, format='csc'),
+                           -np.ones(size), np.ones(size), verbose=False, warm_starting=True,
+                           eps_abs=eps, eps_rel=eps, polishing=True, max_iter=20000)
+        self.size = size
+        self.last_iterations = 0
+
+    def _p_data(self, b: float) -> np.ndarray:
+        full = 2.0 * (b * b * self.mpc.g + self.mpc.rbar)
+        return full[self._p_index]
+
+    def sequence(self, x: Sequence[float], b: float, lower: Sequence[float] | float,
+                 upper: Sequence[float] | float) -> np.ndarray:
+        """Optimal input sequence within the bounds; raises MPCError unless solved."""
+        q = 2.0 * b * (self.mpc.f @ np.asarray(x, float))
+        lo = np.broadcast_to(np.asarray(lower, float), (self.size,)).copy()
+        hi = np.broadcast_to(np.asarray(upper, float), (self.size,)).copy()
+        self._solver.update(Px=self._p_data(b), q=q, l=lo, u=hi)
+        res = self._solver.solve()
+        if res.info.status not in ('solved', 'solved inaccurate'):
+            raise MPCError(f'OSQP status {res.info.status!r}')
+        self.last_iterations = int(res.info.iter)
+        return np.clip(res.x, lo, hi)
+
+    def first_move(self, x: Sequence[float], b: float, lower: float, upper: float) -> float:
+        return float(self.sequence(x, b, lower, upper)[0])

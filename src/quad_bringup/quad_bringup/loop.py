@@ -17,13 +17,8 @@ from quad_common.records import RecordBuilder, RunRecord
 from quad_control.attitude import AttitudeConfig, AttitudeController
 from quad_control.position import PositionConfig, PositionController
 from quad_control.reference import Reference, ReferenceConfig
-from quad_sim.plant import Plant, PlantConfig, StepReport
+from quad_sim.plant import Plant, PlantConfig, StepReport, step_count
 from quad_wind.dryden import DrydenConfig, DrydenWind
-
-
-def step_count(duration: float, dt: float) -> int:
-    """Number of integration steps N of a run (the run has N + 1 published steps)."""
-    return int(round(duration / dt))
 
 
 @dataclass

@@ -106,8 +106,9 @@ def to_params_file(params: Mapping[str, Mapping[str, Any]], path: str | Path,
     doc = {}
     for node in GRAPH_NODES:
         key = f'/{namespace.strip("/")}/{node}' if namespace.strip('/') else node
-        doc[key] = {'ros__parameters': {k: (list(v) if isinstance(v, tuple) else v)
-                                        for k, v in params[node].items()}}
+        values = {k: (list(v) if isinstance(v, tuple) else v) for k, v in params[node].items()}
+        values['use_sim_time'] = True
+        doc[key] = {'ros__parameters': values}
     Path(path).write_text(yaml.safe_dump(doc, sort_keys=True))
 
 

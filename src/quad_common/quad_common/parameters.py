@@ -257,13 +257,16 @@ RECORDER = (
        "wall_time, ...), stored as custom data 'quad_eso_mpc.run' ('' = none)"),
 )
 
+#: Step period and input watchdog, declared by every lockstep node.
+_LOCKSTEP = (SIMULATION[0], SIMULATION[3])
+
 #: The parameters each node declares, by node name.
 NODE_PARAMETERS: dict[str, tuple[ParamSpec, ...]] = {
     'plant': VEHICLE + PLANT + SIMULATION,
-    'wind': WIND + (SIMULATION[0],),
-    'reference': REFERENCE,
-    'position_controller': VEHICLE + POSITION_CONTROL + (SIMULATION[0],),
-    'attitude_controller': VEHICLE + ATTITUDE_CONTROL + (SIMULATION[0],),
+    'wind': WIND + _LOCKSTEP,
+    'reference': REFERENCE + _LOCKSTEP,
+    'position_controller': VEHICLE + POSITION_CONTROL + _LOCKSTEP,
+    'attitude_controller': VEHICLE + ATTITUDE_CONTROL + _LOCKSTEP,
     'recorder': RECORDER,
 }
 

@@ -43,7 +43,9 @@ def rotor_wind_effect(rho_area2: float, k_drag: float, mu: float, arm: float,
         vd = math.sqrt(ft / rho_area2) if ft > 0.0 else 0.0
         axial = rz + vd
         vhat_sq = axial * axial + rx * rx + ry * ry
-        fw[i] = rho_area2 * math.sqrt(vhat_sq) * vd - ft
+        # fr - fT = 2 rho A Vd (Vhat - Vd) since fT = 2 rho A Vd^2: exactly 0.0 in still air
+        # (sqrt(vd * vd) == vd in IEEE arithmetic) and no cancellation against fT.
+        fw[i] = rho_area2 * vd * (math.sqrt(vhat_sq) - vd)
         mw[i] = k_drag * vhat_sq - mu * w_sq[i]
     return (fw[0] + fw[1] + fw[2] + fw[3],
             arm * (fw[3] - fw[1]),

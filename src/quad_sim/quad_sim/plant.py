@@ -78,6 +78,11 @@ def rotation(qw: float, qx: float, qy: float, qz: float) -> tuple[float, ...]:
             2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy))
 
 
+def step_count(duration: float, dt: float) -> int:
+    """Number of integration steps N of a run of ``duration`` (it publishes N + 1 steps)."""
+    return int(round(duration / dt))
+
+
 class PlantError(RuntimeError):
     """The vehicle crashed or the state diverged; the message says when and why."""
 

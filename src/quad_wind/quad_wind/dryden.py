@@ -5,7 +5,8 @@ Dryden model, which eq 8-9 follow):
 
 * Altitude ``h``: the vehicle's z in feet, clamped to [10 ft, 1000 ft].
 * Scale lengths (eq 9, feet): ``Lu = 2 Lv = h / (0.177 + 0.000823 h)^1.2``, ``Lw = h / 2``.
-* Intensities (eq 9): ``sigma_w = 0.1 W20``, ``sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4``.
+* Intensities (eq 9): ``sigma_w = 0.1 W20``,
+  ``sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4``.
 * Airspeed ``V = max(|v - mean_wind|, V_min)``.
 * Turbulence ``(u, v, w)`` is generated in the mean-wind axes and rotated to the world frame:
   u along the horizontal direction of the mean wind (world x if the mean wind has no horizontal
@@ -29,14 +30,15 @@ v and w use ``Hv = sigma sqrt(2 L / (pi V)) (1 + 2 sqrt(3) L s / V) / (1 + 2 L s
 (MIL-HDBK-1797), i.e. with ``tau = 2 L / V``, ``lam = 1 / tau`` a double pole at ``-lam`` and
 ``H(s) = g (sqrt(3) s + lam) / (s + lam)^2``.  Realisation (chosen here)::
 
-    d/dt [y ]  = lam [[-2, 1], [-1, 0]] [y ] dt + g [sqrt(3), 1]^T dW,     g = sigma sqrt(lam)
+    d [y ]  = lam [[-2, 1], [-1, 0]] [y ] dt + g [sqrt(3), 1]^T dW,     g = sigma sqrt(lam)
          [x2]                           [x2]
 
   with unit Wiener increments dW.  The output y is the first state, and both states are
-  velocities (m/s) whose stationary covariance ``sigma^2 P0``, ``P0 = [[1, 1/2], [1/2, 2 - sqrt(3)]]``
-  does not depend on tau.  Re-parameterisation keeps the state vector as it is: the output is
-  continuous by construction, a change of V or L (tau) keeps the state a sample of the new
-  stationary law, and only a change of sigma (altitude) leaves it to relax over about tau.
+  velocities (m/s) whose stationary covariance ``sigma^2 P0``,
+  ``P0 = [[1, 1/2], [1/2, 2 - sqrt(3)]]``, does not depend on tau.  Re-parameterisation keeps
+  the state vector as it is: the output is continuous by construction, a change of V or L
+  (tau) keeps the state a sample of the new stationary law, and only a change of sigma
+  (altitude) leaves it to relax over about tau.
   Exact discretisation in closed form (the system matrix is ``lam (-I + N)``, ``N^2 = 0``):
   ``Phi = exp(-th) [[1 - th, th], [-th, 1 + th]]`` with ``th = dt / tau``, and the discrete process
   noise ``Qd = sigma^2 (P0 - Phi P0 Phi^T)`` (the exact Van Loan integral, because P0 is the
@@ -243,7 +245,6 @@ class DrydenWind:
         self._v = math.nan
         self._lu = self._lv = self._lw = self._suv = self._sw = math.nan
         self._coef: tuple[float, ...] = ()
-        self._suv_old = 0.0
 
     def _clear_state(self) -> None:
         self._yu = self._yv = self._yw = 0.0
@@ -259,9 +260,6 @@ class DrydenWind:
         if h != self._h:
             lu, lv, lw, self._suv, self._sw = _lengths_intensities_ft(h, self._w20)
             self._lu, self._lv, self._lw = lu * FEET, lv * FEET, lw * FEET
-            if self._h == self._h and self._suv_old:
-                self._yu *= self._suv / self._suv_old; self._yv *= self._suv / self._suv_old
-            self._suv_old = self._suv
             self._h = h
         self._v = v
         dt = self._dt

@@ -100,17 +100,16 @@ def test_mil_second_order_is_exact_discretisation(theta):
     np.testing.assert_allclose(lc @ lc.T, qd, rtol=1e-9, atol=1e-15 * sigma ** 2)
     q22_schur = qd[1, 1] - qd[0, 1] ** 2 / qd[0, 0]
     assert l22 ** 2 == pytest.approx(q22_schur, rel=1e-6)
-    # Realisation: y = x1 has |H(jw)|^2 = sigma^2 (2 L/(pi V)) * pi/2 * ... i.e. the eq 8 shape
-    # (1 + 12 (L w/V)^2) / (1 + 4 (L w/V)^2)^2 with tau = 2 L / V, and stationary variance
-    # sigma^2 (the discrete Lyapunov solution of Phi, Qd).  rtol 1e-12: pure algebra.
+    # Realisation: y = x1 has |H(jw)|^2 = sigma^2 tau (1 + 12 (L w/V)^2) / (1 + 4 (L w/V)^2)^2
+    # with tau = 2 L / V, i.e. the one-sided PSD |H|^2 / pi of eq 8 with MIL-HDBK-1797's
+    # 2 L / (pi V) factor; and the discrete process (Phi, Qd) has stationary variance sigma^2
+    # (discrete Lyapunov solution).  rtol 1e-12 / 1e-9: pure algebra / one linear solve.
     for w in (0.05, 0.4, 3.0):
         h = (np.array([1.0, 0.0]) @ np.linalg.solve(1j * w * np.eye(2) - a, b))[0]
         x = (w * tau / 2.0) ** 2          # (L w / V)^2
         assert abs(h) ** 2 == pytest.approx(sigma ** 2 * tau * (1 + 12 * x) / (1 + 4 * x) ** 2,
                                             rel=1e-12)
-    p = np.eye(2)
-    big = np.kron(phi, phi)
-    p = np.linalg.solve(np.eye(4) - big, qd.reshape(4)).reshape(2, 2)
+    p = np.linalg.solve(np.eye(4) - np.kron(phi, phi), qd.reshape(4)).reshape(2, 2)
     assert p[0, 0] == pytest.approx(sigma ** 2, rel=1e-9)
 
 
@@ -221,6 +220,21 @@ def test_stationary_variance_and_psd_shape(form):
             tol = 5.0 * math.hypot(s_band, s_var) + 0.005
             err = float(ratio[lo - 1:hi - 1].mean() - 1.0)
             assert abs(err) < tol, (form, 'uvw'[comp], (lo, hi), err, tol)
+
+
+@pytest.mark.parametrize('form', ['paper', 'mil'])
+def test_step_clamps_altitude(form):
+    # step() uses h clamped to [10, 1000] ft: 3 m, 1 m and -2 m (below 10 ft = 3.048 m) give
+    # the same sequence bit for bit, as do 400 m and 2000 m (above 1000 ft = 304.8 m); 100 m
+    # differs from both.
+    def seq(z):
+        return run(make(form), 300, 0.01, (0.0, 0.0, z), (0.0, 0.0, 0.0))[1]
+
+    low, high = seq(3.0), seq(400.0)
+    assert (seq(1.0) == low).all() and (seq(-2.0) == low).all()
+    assert (seq(2000.0) == high).all()
+    mid = seq(100.0)
+    assert not (mid == low).all() and not (mid == high).all()
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,0 +1,96 @@
+"""Plant simulator node: owns /clock and advances the vehicle in lockstep.
+
+Publishes step ``k`` (``/clock`` and odometry), waits until it holds the control and the wind
+stamped with step ``k``, then publishes what it applied over the step (wind wrench, rotor
+speeds, stamped ``k``), integrates to ``k + 1`` and publishes that.  After the last step it
+reports completion; a crash or divergence is logged with its step and cause and ends the node
+with exit code 3.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+
+from quad_common import layouts, topics
+from quad_common.lockstep import LockstepNode, lockstep_qos
+from quad_common.messages import (array_msg, clock_msg, odometry_msg, parse_array, parse_wrench,
+                                  stamp_of_step, wrench_msg)
+from quad_common.node_main import run_node
+from quad_common.ros_params import declare_and_validate
+
+from .plant import Plant, PlantConfig, step_count
+
+
+class PlantNode(LockstepNode):
+    """Lockstep wrapper around ``quad_sim.plant.Plant``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('plant', (topics.CONTROL.name, topics.WIND_VELOCITY.name), **kwargs)
+        p = declare_and_validate(self, 'plant')
+        self.dt = p['time_step']
+        self.last_step = step_count(p['duration'], self.dt)
+        self.real_time_factor = p['real_time_factor']
+        self.plant = Plant(PlantConfig.from_params(p))
+        qos = lockstep_qos()
+        self.failure: str | None = None
+        self._clock_pub = self.create_publisher(Clock, topics.CLOCK.name, qos)
+        self._odom_pub = self.create_publisher(Odometry, topics.ODOMETRY.name, qos)
+        self._wrench_pub = self.create_publisher(WrenchStamped, topics.WIND_WRENCH.name, qos)
+        self._rotor_pub = self.create_publisher(Float64MultiArray, topics.ROTOR_SPEEDS.name, qos)
+        dt = self.dt
+        self.subscribe(topics.CONTROL, WrenchStamped, lambda m: parse_wrench(m, dt))
+        self.subscribe(topics.WIND_VELOCITY, Float64MultiArray,
+                       lambda m: parse_array(layouts.WIND_VELOCITY, m, dt))
+        self.start_watchdog(p['input_timeout'])
+        self._wall_start = time.monotonic()
+        self._publish_state(0)
+
+    def _publish_state(self, k: int) -> None:
+        stamp = stamp_of_step(k, self.dt)
+        self._clock_pub.publish(clock_msg(stamp))
+        self._odom_pub.publish(odometry_msg(self.plant.odometry_row(), stamp))
+
+    def on_step(self, k: int, inputs: dict[str, Any]) -> None:
+        control_row = inputs[topics.CONTROL.name]
+        control = (control_row[2], control_row[3], control_row[4], control_row[5])
+        wind = inputs[topics.WIND_VELOCITY.name][:3]
+        final = k >= self.last_step
+        report = self.plant.apply(control, wind) if final else self.plant.step(control, wind)
+        stamp = stamp_of_step(k, self.dt)
+        t = k * self.dt
+        self._wrench_pub.publish(wrench_msg((*report.wind_force_body, *report.wind_torque),
+                                            stamp))
+        self._rotor_pub.publish(array_msg(layouts.ROTOR_SPEEDS, t,
+                                          (*report.rotor_speeds,
+                                           1.0 if report.saturated else 0.0)))
+        if self.plant.failure is not None:
+            self.failure = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * self.dt:.2f} s): '
+                            f'{self.plant.failure}')
+            self.get_logger().error(self.failure)
+            self.finished = True
+            return
+        if final:
+            self.finished = True
+            self.get_logger().info(f'simulation complete: {k} steps, t = {t:.2f} s')
+            return
+        if self.real_time_factor > 0.0:
+            due = self._wall_start + (k + 1) * self.dt / self.real_time_factor
+            delay = due - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+        self._publish_state(k + 1)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the plant alone (``ros2 run quad_sim plant``); exit 3 when the vehicle diverges."""
+    return run_node(PlantNode, 'plant', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

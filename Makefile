@@ -1,0 +1,47 @@
+# Quick start:  make demo   (set up, run the paper scenario through the ROS 2 graph)
+#               make test   (set up, run every test)
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PACKAGES := src/quad_common src/quad_sim src/quad_wind src/quad_control src/quad_bringup
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+DEMO_OUT ?= out/demo
+SEED ?= 1
+
+.PHONY: setup demo test test-fast lint bench study clean help
+
+help:
+	@echo "make setup   create .venv and install the packages (editable) and dependencies"
+	@echo "make demo    paper scenario through the multi-process graph: bag, figures, metrics in $(DEMO_OUT)"
+	@echo "make test    all tests (unit, closed loop, graph, colcon, hadolint)"
+	@echo "make test-fast  tests without ROS graphs and slow ones"
+	@echo "make bench   speed benchmark (not a test), writes docs/benchmark.{json,md}"
+
+$(VENV)/.installed: requirements.txt $(foreach p,$(PACKAGES),$(p)/setup.py)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps $(foreach p,$(PACKAGES),-e $(p))
+	touch $@
+
+setup: $(VENV)/.installed
+
+demo: setup
+	rm -rf $(DEMO_OUT)
+	$(PY) ros2_ws/launch.py --scenario paper --seed $(SEED) --out $(DEMO_OUT)
+	$(VENV)/bin/quad-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
+
+test: setup
+	$(PY) -m pytest -q
+
+test-fast: setup
+	$(PY) -m pytest -q -m "not ros and not slow"
+
+lint: setup
+	$(VENV)/bin/hadolint docker/Dockerfile
+
+bench: setup
+	$(PY) benchmarks/bench.py --out docs
+
+clean:
+	rm -rf out ros2_ws/build ros2_ws/install ros2_ws/log

@@ -231,6 +231,8 @@ class ProcessGroup:
         self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
                                             stdin=subprocess.DEVNULL, env=self.env,
                                             start_new_session=True)
+        (self.log_dir / 'pids.json').write_text(json.dumps(
+            {n: p.pid for n, p in self.procs.items()}))
 
     def dead(self) -> list[tuple[str, int]]:
         return [(n, p.returncode) for n, p in self.procs.items() if p.poll() is not None]

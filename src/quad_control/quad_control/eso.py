@@ -3,7 +3,10 @@
 Continuous model ``E' = A E + e2 (b u) - D g + L (y - E1)`` with ``A`` the chain of
 integrators, ``L = [3 w0, 3 w0^2, w0^3]`` (bandwidth parameterisation, Gao 2003), so the error
 dynamics ``A - L C`` have a triple pole at ``-w0``.  Discretised by forward Euler (default) or
-exactly (zero-order hold on ``b u``, ``y`` and ``g`` over the step).
+exactly: the model ``E+ = Phi E + Gamma (b u - g)`` (``Phi = exp(A dt)``, zero-order hold on
+``b u`` and ``g``, constant disturbance) with the discrete gain that puts the triple pole of
+``Phi - Ld C`` at ``exp(-w0 dt)``, the image of ``-w0``.  (Holding ``y`` over the step in the
+continuous observer instead would bias E3 by about ``-w0^3 dt^2 / 12`` times the velocity.)
 """
 from __future__ import annotations
 
@@ -38,13 +41,17 @@ class LinearESO:
         if discretisation == 'euler':
             ad = np.eye(3) + dt * a_cl
             gd = dt * np.eye(3)
+            gu, gy = gd[:, 1], gd @ gain     # E+ = Ad E + Gd (e2 (b u - g) + L y)
         elif discretisation == 'zoh':
-            # Van Loan style block exponential: [[F, I], [0, 0]] dt -> [[Ad, Gd], [0, I]]
-            block = np.zeros((6, 6))
-            block[:3, :3] = a_cl
-            block[:3, 3:] = np.eye(3)
-            ex = scipy.linalg.expm(block * dt)
-            ad, gd = ex[:3, :3], ex[:3, 3:]
+            # exact model of the chain of integrators with b u held over the step
+            phi = scipy.linalg.expm(np.diag([1.0, 1.0], 1) * dt)
+            gu = np.array([0.5 * dt * dt, dt, 0.0])
+            # Ackermann: Ld = p(Phi) O^-1 e3 with p(z) = (z - exp(-w0 dt))^3, O = [C; C Phi; C Phi^2]
+            rho = np.exp(-w0 * dt)
+            shifted = phi - rho * np.eye(3)
+            obs = np.vstack([np.linalg.matrix_power(phi, i)[0] for i in range(3)])
+            gy = shifted @ shifted @ shifted @ np.linalg.solve(obs, np.array([0.0, 0.0, 1.0]))
+            ad = phi - np.outer(gy, [1.0, 0.0, 0.0])
         else:
             raise ObserverError(f"unknown observer discretisation {discretisation!r} "
                                 "(allowed 'euler', 'zoh')")
@@ -56,10 +63,10 @@ class LinearESO:
         self.dt = dt
         self.spectral_radius = float(radius)
         self.state_matrix = ad
-        # E+ = Ad E + Gd (e2 (b u - g) + L y): fold the input columns into three vectors
+        # E+ = Ad E + gu (b u - g) + gy y: three vectors and the state matrix
         self._ad = tuple(float(v) for v in ad.ravel())
-        self._gu = tuple(float(v) for v in gd[:, 1])           # multiplies (b u - g)
-        self._gy = tuple(float(v) for v in gd @ gain)          # multiplies y
+        self._gu = tuple(float(v) for v in gu)                 # multiplies (b u - g)
+        self._gy = tuple(float(v) for v in gy)                 # multiplies y
         self._gravity = float(gravity)
         self.state = (0.0, 0.0, 0.0)
 

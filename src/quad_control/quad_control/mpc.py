@@ -138,7 +138,7 @@ class ConstrainedMPC:
         lo = np.broadcast_to(np.asarray(lower, float), (self.size,)).copy()
         hi = np.broadcast_to(np.asarray(upper, float), (self.size,)).copy()
         self._solver.update(Px=self._p_data(b), q=q, l=lo, u=hi)
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)   # status is checked below
         if res.info.status not in ('solved', 'solved inaccurate'):
             raise MPCError(f'OSQP status {res.info.status!r}')
         self.last_iterations = int(res.info.iter)

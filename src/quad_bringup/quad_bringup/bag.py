@@ -284,7 +284,7 @@ def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
                         scan.stop_reason = f'file ends inside a {compression} chunk'
                         return
                     _scan_records(_Buf(payload), scan, top=False)
-                    scan.stop_reason = f'file ends inside a chunk (byte {start})'
+                    scan.stop_reason = f'file ends inside the chunk record at byte {start}'
                     return
                 _scan_records(_Buf(_decompress(payload, compression, size)), scan, top=False)
             elif op == 0x0C:
@@ -295,7 +295,7 @@ def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
                 return
         except EOFError:
             if truncated:
-                scan.stop_reason = f'file ends inside a chunk (byte {start})'
+                scan.stop_reason = f'file ends inside the chunk record at byte {start}'
                 return
             scan.stop_reason = f'malformed record (opcode 0x{op:02x} at byte {start})'
             return
@@ -313,7 +313,9 @@ def scan_mcap(path: str | Path) -> McapScan:
     if not data.startswith(_MCAP_MAGIC):
         scan.stop_reason = 'not an MCAP file (bad magic)'
         return scan
-    _scan_records(_Buf(data[len(_MCAP_MAGIC):]), scan, top=True)
+    buf = _Buf(data)
+    buf.p = len(_MCAP_MAGIC)
+    _scan_records(buf, scan, top=True)
     if not scan.complete and not scan.stop_reason:
         scan.stop_reason = 'file ends without the MCAP footer'
     return scan
@@ -375,6 +377,8 @@ def _open_with_rosbags(path: Path) -> _Source:
         msg = str(err) or type(err).__name__
         if 'seems to be empty' in msg or 'no such table' in msg:
             raise BagError(f'empty bag: {path} holds no data ({msg})') from None
+        if 'malformed' in msg or 'not a database' in msg:
+            raise BagError(f'corrupt bag: {path}: {msg}') from None
         raise BagError(f'not a readable bag: {path}: {msg}') from None
     custom = {}
     meta_path = path / 'metadata.yaml' if path.is_dir() else None
@@ -494,7 +498,7 @@ def _truncated(mcap_path: Path, recover: bool, custom: dict[str, str]) -> _Sourc
         if scan.stop_reason.startswith('not an MCAP'):
             raise BagError(f'not a bag: {mcap_path} is not an MCAP file')
     n = len(scan.messages)
-    what = (f'{mcap_path.name} {scan.stop_reason or "has no MCAP footer"}; '
+    what = (f'{mcap_path.name}: {scan.stop_reason or "file ends without the MCAP footer"}; '
             f'{n} complete message{"s" if n != 1 else ""} recoverable')
     if not recover or n == 0:
         hint = '' if n == 0 else ' (read it anyway with recover=True / quad-analyze --recover)'

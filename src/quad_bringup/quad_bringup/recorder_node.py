@@ -12,7 +12,9 @@ deserializer in the tests).
 Parameters (``quad_common.parameters.RECORDER``): ``bag_path``, ``storage`` ('mcap' or
 'sqlite3'), ``topics`` (comma-separated, '' = all), ``metadata_json`` and ``run_json`` (stored as
 the bag's custom data ``quad_eso_mpc.parameters`` / ``quad_eso_mpc.run``; both may be set at run
-time, the value at close is stored).  The bag is closed cleanly by ``close()`` /
+time, the value at close is stored), ``stop_after`` (simulated end time: ``finished`` becomes
+true, and the executable closes the bag and exits 0, once every recorded step topic has a
+message stamped at or after it).  The bag is closed cleanly by ``close()`` /
 ``destroy_node()``, on Ctrl-C and on SIGTERM.
 
 Run: ``python -m quad_bringup.recorder_node --ros-args -r __ns:=/quad -p bag_path:=run1``, or
@@ -32,9 +34,11 @@ from typing import Any, Callable
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from quad_common import topics
+from quad_common.node_main import make_executor
 from quad_common.ros_params import InvalidParametersExit, declare_and_validate
 
 from .bag import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError, BagWriter
@@ -175,6 +179,11 @@ class RecorderNode(Node):
         self._wall_first: float | None = None
         self._wall_last: float | None = None
         self._wall_start = time.time()
+        # stop_after: every recorded step topic (or /clock alone) must reach this stamp
+        self._stop_ns = (round(self.params['stop_after'] * 1e6) * 1000 - 1000
+                         if self.params['stop_after'] > 0 else None)
+        watched = [t for t in self._selected if t is not topics.CLOCK] or self._selected
+        self._pending = {self.resolve_topic_name(t.name) for t in watched}
         self._subs = []
         for topic in self._selected:
             name = self.resolve_topic_name(topic.name)
@@ -241,6 +250,8 @@ class RecorderNode(Node):
                 write(conn, t_ns, raw)
             except BagError:
                 return  # closed: late message during shutdown
+            if self._stop_ns is not None and t_ns >= self._stop_ns:
+                self._pending.discard(name)
             now = time.time()
             if self._wall_first is None:
                 self._wall_first = now
@@ -253,6 +264,11 @@ class RecorderNode(Node):
     def counts(self) -> dict[str, int]:
         """Messages written so far, by resolved topic name."""
         return dict(self.writer.counts)
+
+    @property
+    def finished(self) -> bool:
+        """True once ``stop_after`` > 0 and every recorded step topic has reached it."""
+        return self._stop_ns is not None and not self._pending
 
     @property
     def closed(self) -> bool:
@@ -300,55 +316,79 @@ class RecorderNode(Node):
         super().destroy_node()
 
 
-class _Terminated(Exception):
-    """Raised by the SIGTERM handler in the main thread."""
+class StopFlag:
+    """Set by SIGINT / SIGTERM handlers; checked between ``spin_once`` calls."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        self.signal = signum
+
+    def __bool__(self) -> bool:
+        return self.signal is not None
 
 
-def _on_sigterm(signum: int, frame: Any) -> None:
-    raise _Terminated()
+def spin_until_stopped(executor: Any, stop: StopFlag, done: Callable[[], bool] = lambda: False,
+                       context: Any = None, period: float = 0.1) -> None:
+    """Spin until ``stop`` is set, the context shuts down or ``done()`` (e.g. the recorder's
+    ``finished``); at most ``period`` s of latency."""
+    ok = rclpy.ok
+    while not stop and not done() and ok(context=context):
+        executor.spin_once(timeout_sec=period)
 
 
-def make_executor(context: Any = None):
-    """The fastest available executor: rclpy's EventsExecutor, else SingleThreadedExecutor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor(context=context)
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
+def drain(executor: Any, node: RecorderNode, max_seconds: float = 2.0,
+          quiet_calls: int = 20) -> None:
+    """Handle what the middleware already delivered: spin without blocking until
+    ``quiet_calls`` calls in a row write nothing (or ``max_seconds`` pass)."""
+    deadline = time.monotonic() + max_seconds
+    quiet, last = 0, sum(node.writer.counts.values())
+    while quiet < quiet_calls and time.monotonic() < deadline and rclpy.ok():
+        executor.spin_once(timeout_sec=0.001)
+        now = sum(node.writer.counts.values())
+        quiet = quiet + 1 if now == last else 0
+        last = now
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run the recorder until Ctrl-C, SIGTERM or ROS shutdown; the bag is always closed."""
-    # Installed before rclpy.init: rclpy's own SIGTERM handler (which wakes and shuts down the
-    # executor) chains to this one, which then unwinds the main thread.
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        rclpy.init(args=args)
-    except Exception as err:  # unparsable --ros-args: one line, no traceback
-        signal.signal(signal.SIGTERM, previous)
-        print(f'recorder: error: {" ".join(str(err).split())}', file=sys.stderr)
-        return 2
-    node = None
+    """Run the recorder until Ctrl-C, SIGTERM, ROS shutdown or ``stop_after`` is reached (exit
+    code 0 in all these cases); the bag is always closed.
+
+    Signals are handled here (rclpy's handlers are not installed): SIGINT and SIGTERM set a
+    flag that the spin loop checks, so a signal never interrupts a write half-way; then the
+    messages already delivered are written (:func:`drain`), the subscriptions are destroyed
+    and the bag is closed (custom data, MCAP summary, metadata.yaml).  Exit code 0, or 2 for
+    invalid parameters / arguments.  The executor is ``quad_common.node_main.make_executor``'s
+    (``QUAD_EXECUTOR``: 'events', the default, or 'single'), driven by ``spin_once``.
+    """
+    stop = StopFlag()
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
     code = 0
+    node = None
     try:
-        node = RecorderNode()
-        executor = make_executor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException, _Terminated):
-        pass
-    except SystemExit as exc:  # parameter errors: already logged
-        code = exc.code if isinstance(exc.code, int) else 2
+        try:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        except Exception as err:  # unparsable --ros-args: one line, no traceback
+            print(f'recorder: error: {" ".join(str(err).split())}', file=sys.stderr)
+            return 2
+        try:
+            node = RecorderNode()
+            executor = make_executor()
+            executor.add_node(node)
+            spin_until_stopped(executor, stop, lambda: node.finished)
+            drain(executor, node)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except SystemExit as exc:  # parameter errors, already logged
+            code = exc.code if isinstance(exc.code, int) else 2
+        finally:
+            if node is not None:
+                node.destroy_node()  # closes the bag
+            rclpy.try_shutdown()
     finally:
-        signal.signal(signal.SIGTERM, _on_sigterm)  # a second TERM during close still unwinds
-        if node is not None:
-            try:
-                node.destroy_node()
-            except _Terminated:
-                node.close()
-        rclpy.try_shutdown()
-        signal.signal(signal.SIGTERM, previous)
+        for s, h in previous.items():
+            signal.signal(s, h)
     return code
 
 

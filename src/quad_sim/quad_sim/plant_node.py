@@ -5,9 +5,15 @@ stamped with step ``k``, then publishes what it applied over the step (wind wren
 speeds, stamped ``k``), integrates to ``k + 1`` and publishes that.  After the last step it
 reports completion; a crash or divergence is logged with its step and cause and ends the node
 with exit code 3.
+
+Opt-in benchmark instrumentation: with ``QUAD_STEP_TIMES=<path>`` in the environment the node
+notes ``time.perf_counter()`` each time it publishes a step's state and saves them with numpy
+to ``<path>`` (``.npy``) on close; the differences are the wall time of each lockstep round.
+Unset (the default), nothing is recorded.
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from typing import Any
@@ -49,9 +55,13 @@ class PlantNode(LockstepNode):
                        lambda m: parse_array(layouts.WIND_VELOCITY, m, dt))
         self.start_watchdog(p['input_timeout'])
         self._wall_start = time.monotonic()
+        self._step_times_path = os.environ.get('QUAD_STEP_TIMES') or None
+        self._step_times: list[float] | None = [] if self._step_times_path else None
         self._publish_state(0)
 
     def _publish_state(self, k: int) -> None:
+        if self._step_times is not None:
+            self._step_times.append(time.perf_counter())
         stamp = stamp_of_step(k, self.dt)
         self._clock_pub.publish(clock_msg(stamp))
         self._odom_pub.publish(odometry_msg(self.plant.odometry_row(), stamp))
@@ -85,6 +95,17 @@ class PlantNode(LockstepNode):
             if delay > 0.0:
                 time.sleep(delay)
         self._publish_state(k + 1)
+
+    def close(self) -> None:
+        """Save the step times (``QUAD_STEP_TIMES`` only); safe to call more than once."""
+        if self._step_times_path and self._step_times is not None:
+            import numpy as np
+            np.save(self._step_times_path, np.asarray(self._step_times, dtype=float))
+            self._step_times = None
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -189,14 +189,14 @@ class TreeSampler(threading.Thread):
     def __init__(self, pid: int, period: float = 0.5) -> None:
         super().__init__(daemon=True)
         self.pid, self.period, self.peak_kb = pid, period, 0
-        self._stop = threading.Event()
+        self._halt = threading.Event()
 
     def run(self) -> None:
-        while not self._stop.wait(self.period):
+        while not self._halt.wait(self.period):
             self.peak_kb = max(self.peak_kb, _tree_rss_kb(self.pid))
 
     def stop(self) -> None:
-        self._stop.set()
+        self._halt.set()
         self.join()
 
 
@@ -206,6 +206,7 @@ def launch_once(mode: str, args: argparse.Namespace, run_dir: Path) -> dict:
            '--domain-id', str(args.domain_id)]
     if args.no_record:
         cmd.append('--no-record')
+    cmd += ['--timeout', str(args.timeout)]
     if args.duration is not None:
         cmd += ['--duration', str(args.duration)]
     run_dir.mkdir(parents=True)
@@ -473,6 +474,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                     help='ROS_DOMAIN_ID of the graph runs (default 85)')
     ap.add_argument('--no-record', action='store_true',
                     help='graph modes without the recorder (default: recorder on)')
+    ap.add_argument('--timeout', type=float, default=300.0,
+                    help='wall-clock limit of each graph run, passed to the launcher '
+                         '(default 300 s)')
     ap.add_argument('--duration', type=float,
                     help='simulated seconds (default: the scenario, 40 s; for quick checks)')
     ap.add_argument('--mpc-rounds', type=int, default=3,

@@ -59,7 +59,7 @@ def run_names(bags: Sequence[str], names: str | None,
         if len(out) != len(bags) or not all(out):
             parser.error(f'--names gives {len(out)} names for {len(bags)} bags')
     else:
-        out = [Path(b.rstrip('/')).stem or Path(b).name for b in bags]
+        out = [_default_name(Path(b)) for b in bags]
     seen: dict[str, int] = {}
     unique = []
     for n in out:
@@ -67,6 +67,15 @@ def run_names(bags: Sequence[str], names: str | None,
         seen[n] = k + 1
         unique.append(n if k == 0 else f'{n}_{k + 1}')
     return unique
+
+
+def _default_name(path: Path) -> str:
+    """The bag folder's name, or its parent's for the launcher's ``<run>/bag`` layout."""
+    path = path.resolve() if path.exists() else path
+    name = path.stem if path.suffix in ('.mcap', '.db3') else path.name
+    if name == 'bag' and path.parent.name:
+        return path.parent.name
+    return name or 'run'
 
 
 def run_parameters(record: Any, label: str) -> dict[str, Any]:

@@ -269,9 +269,10 @@ def save_figures(records: RunRecord | Sequence[RunRecord] | Sequence[Run], out_d
 
 
 def animate(record: RunRecord, path: str | Path, *, params: Mapping[str, Any] | None = None,
-            max_frames: int = 120, fps: int = 15, dpi: int = 70) -> Path:
+            max_frames: int = 120, fps: int = 15, dpi: int = 80) -> Path:
     """3-D GIF of the flight: reference path, trail, vehicle and the wind vector (world frame,
-    m/s, drawn from the vehicle).  Frames are subsampled to at most ``max_frames``."""
+    drawn from the vehicle, 0.25 m per m/s).  Frames are subsampled to at most ``max_frames``
+    (about 10 s for the default 120)."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     run = as_runs(record, None, params)[0]
@@ -284,7 +285,7 @@ def animate(record: RunRecord, path: str | Path, *, params: Mapping[str, Any] | 
     wind[io] = rec.columns('wind_velocity', ('vx', 'vy', 'vz'))[iw]
     frames = np.unique(np.linspace(0, len(t) - 1, min(max_frames, len(t))).astype(int))
 
-    fig = plt.figure(figsize=(5.5, 5))
+    fig = plt.figure(figsize=(6, 5.5))
     ax = fig.add_subplot(projection='3d')
     ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], label='reference', **_REF_STYLE)
     lo = np.minimum(p.min(axis=0), ref.min(axis=0)) - 0.3
@@ -299,7 +300,7 @@ def animate(record: RunRecord, path: str | Path, *, params: Mapping[str, Any] | 
     dot, = ax.plot([], [], [], 'o', color='tab:red')
     title = ax.set_title('')
     ax.legend(loc='upper left', fontsize='small')
-    scale = 0.1  # m of arrow per m/s of wind
+    scale = 0.25  # m of arrow per m/s of wind
     state: dict[str, Any] = {'quiver': None}
 
     def draw(i: int):
@@ -309,7 +310,7 @@ def animate(record: RunRecord, path: str | Path, *, params: Mapping[str, Any] | 
             state['quiver'].remove()
         w = wind[i] * scale
         state['quiver'] = ax.quiver(p[i, 0], p[i, 1], p[i, 2], w[0], w[1], w[2],
-                                    color='tab:green')
+                                    color='tab:green', linewidth=2.0)
         title.set_text(f't = {t[i]:.2f} s   |wind| = {np.linalg.norm(wind[i]):.2f} m/s')
         return trail, dot, title
 

@@ -42,6 +42,7 @@ class Collector(Node):
         kwargs.setdefault('namespace', topics.NAMESPACE)
         super().__init__('collector', **kwargs)
         self.last_step_time = last_step * dt
+        self.dt = dt
         self.builder = RecordBuilder()
         self.latest: dict[str, float] = {}
         self._done: set[str] = set()
@@ -54,9 +55,11 @@ class Collector(Node):
     def _callback(self, name: str, row: Callable, has_header: bool) -> Callable:
         add = self.builder.add
         end = self.last_step_time - 1e-9
+        dt = self.dt
 
         def callback(msg: Any) -> None:
-            t = stamp_seconds(msg.header.stamp) if has_header else msg.data[0]
+            # the step time as the cores see it: k dt, not sec + nanosec 1e-9
+            t = round(stamp_seconds(msg.header.stamp) / dt) * dt if has_header else msg.data[0]
             add(name, t, row(msg))
             self.latest[name] = t
             if t >= end:

@@ -163,6 +163,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
+    from quad_common import topics
     from quad_common.node_main import make_executor
 
     from . import graph
@@ -181,7 +182,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         recorder = None
         if bag is not None:
             over = _recorder_overrides(bag, storage, params, run_info, last * dt)
-            recorder = RecorderNode(context=ctx, parameter_overrides=[
+            recorder = RecorderNode(context=ctx, namespace=topics.NAMESPACE, parameter_overrides=[
                 Parameter(k, value=v) for k, v in over.items()])
             nodes.insert(0, recorder)
         executor = make_executor(context=ctx)
@@ -354,13 +355,17 @@ def load_record(path: Path) -> RunRecord:
 
 
 def summary(metrics: dict, out: Path, mode: str) -> str:
+    """One paragraph for the terminal; quantities a short run lacks print as 'n/a'."""
+    def f(key: str, fmt: str = '.4f') -> str:
+        v = metrics.get(key)
+        return 'n/a' if v is None else format(v, fmt)
     return (f"{metrics.get('scenario')} (seed {metrics.get('seed')}, {mode}): "
-            f"{metrics['steps']} steps, {metrics['sim_time']:.2f} s simulated in "
-            f"{metrics['wall_time']:.2f} s ({metrics['real_time_factor']:.1f}x real time); "
-            f"3-D RMSE {metrics['rmse_3d']:.4f} m (after 5 s {metrics['rmse_3d_after_5s']:.4f} m, "
-            f"in the wind window {metrics['rmse_3d_wind']:.4f} m, max there "
-            f"{metrics['max_error_wind']:.4f} m), max tilt {metrics['max_tilt']:.3f} rad, "
-            f"{metrics['saturation_steps']} saturated steps. Outputs in {out}/.")
+            f"{metrics.get('steps')} steps, {f('sim_time', '.2f')} s simulated in "
+            f"{f('wall_time', '.2f')} s ({f('real_time_factor', '.1f')}x real time); 3-D RMSE "
+            f"{f('rmse_3d')} m (after 5 s {f('rmse_3d_after_5s')} m, in the wind window "
+            f"{f('rmse_3d_wind')} m, max there {f('max_error_wind')} m), max tilt "
+            f"{f('max_tilt', '.3f')} rad, {metrics.get('saturation_steps')} saturated steps. "
+            f"Outputs in {out}/.")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

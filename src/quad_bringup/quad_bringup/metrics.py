@@ -38,7 +38,7 @@ UNITS = {
     'observer_rmse.x': 'm/s^2', 'observer_rmse.y': 'm/s^2', 'observer_rmse.phi': 'rad/s^2',
     'observer_rmse.theta': 'rad/s^2', 'observer_rmse.psi': 'rad/s^2', 'steps': '',
     'sim_time': 's', 'wall_time': 's', 'real_time_factor': '', 'max_rotor_speed': 'rad/s',
-    'min_rotor_speed': 'rad/s', 'recorder_wall_time': 's',
+    'min_rotor_speed': 'rad/s', 'recorder_wall_time': 's', 'matched_steps': 'steps',
 }
 for _k in ('z', 'x', 'y', 'phi', 'theta', 'psi'):
     UNITS[f'observer_rmse_wind.{_k}'] = UNITS[f'observer_rmse.{_k}']
@@ -165,7 +165,9 @@ def compute_metrics(record: RunRecord, params: Mapping[str, Any]) -> dict[str, A
       ``record.meta['parameters']`` when the record has them, and the rest is None.
 
     Extra keys: ``max_error``, ``final_error``, ``observer_rmse_wind`` (inside the window),
-    ``max_rotor_speed``, ``min_rotor_speed``, ``matched_steps``, ``recorder_wall_time``,
+    ``max_rotor_speed``, ``min_rotor_speed``, ``matched_steps``, ``recorder_wall_time`` (wall
+    time between the first and last message the recorder wrote, from the bag's
+    ``quad_eso_mpc.recorder`` custom data) and ``recorder_real_time_factor`` (sim_time over it),
     ``defaulted_parameters`` (parameters the metrics needed and ``params`` lacked).
     """
     p, defaulted = _merged_params(params)
@@ -240,6 +242,9 @@ def compute_metrics(record: RunRecord, params: Mapping[str, Any]) -> dict[str, A
     out['matched_steps'] = int(len(keys))
     rec = record.meta.get('recorder') or {}
     out['recorder_wall_time'] = _num(rec.get('wall_time'))
+    out['recorder_real_time_factor'] = (
+        out['sim_time'] / out['recorder_wall_time']
+        if out['recorder_wall_time'] and out['sim_time'] is not None else None)
     out['defaulted_parameters'] = defaulted
     return out
 

@@ -1,10 +1,11 @@
 """Recorder node: writes every topic of the graph (and /clock) to a rosbag2 bag.
 
 Raw subscriptions (``raw=True``: the CDR bytes go to the bag without a deserialize/serialize
-round trip), reliable, KEEP_LAST with depth ``topics.LOCKSTEP_DEPTH`` for every topic, /clock
-included (the plant publishes it reliable with that depth), so a plant running far faster than
-real time loses nothing as long as the recorder keeps up (it is much faster than the graph:
-see ``bench_stamps`` and the report).  Each message's bag timestamp is its simulated step time:
+round trip) with the graph's lockstep QoS (reliable, KEEP_LAST depth ``topics.LOCKSTEP_DEPTH``,
+transient local) for every topic, /clock included (the plant publishes it with that QoS), so
+a plant running far faster than real time loses nothing as long as the recorder keeps up
+(with the events executor it writes about 29 000 messages per CPU second here, some ten times
+what the lockstep graph produces).  Each message's bag timestamp is its simulated step time:
 the header stamp (Odometry, WrenchStamped), element 0 of a Float64MultiArray, the clock value of
 /clock, read straight from the CDR bytes (no deserialization; checked against rclpy's
 deserializer in the tests).
@@ -13,8 +14,8 @@ Parameters (``quad_common.parameters.RECORDER``): ``bag_path``, ``storage`` ('mc
 'sqlite3'), ``topics`` (comma-separated, '' = all), ``metadata_json`` and ``run_json`` (stored as
 the bag's custom data ``quad_eso_mpc.parameters`` / ``quad_eso_mpc.run``; both may be set at run
 time, the value at close is stored), ``stop_after`` (simulated end time: ``finished`` becomes
-true, and the executable closes the bag and exits 0, once every recorded step topic has a
-message stamped at or after it).  The bag is closed cleanly by ``close()`` /
+true, and the executable closes the bag and exits 0, once every recorded topic, /clock
+included, has a message stamped at or after it).  The bag is closed cleanly by ``close()`` /
 ``destroy_node()``, on Ctrl-C and on SIGTERM.
 
 Run: ``python -m quad_bringup.recorder_node --ros-args -r __ns:=/quad -p bag_path:=run1``, or
@@ -35,9 +36,10 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.event_handler import SubscriptionEventCallbacks
 
 from quad_common import topics
+from quad_common.lockstep import lockstep_qos
 from quad_common.node_main import make_executor
 from quad_common.ros_params import InvalidParametersExit, declare_and_validate
 
@@ -45,10 +47,11 @@ from .bag import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError, BagWriter
 
 NODE_NAME = 'recorder'
 
-#: QoS of every recorded topic (step topics and /clock alike).
-RECORD_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=topics.LOCKSTEP_DEPTH,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+#: QoS of every recorded topic (step topics and /clock alike): the graph's lockstep QoS,
+#: reliable, KEEP_LAST ``topics.LOCKSTEP_DEPTH``, transient local, so a recorder whose
+#: subscriptions match after the plant's first publications still gets step 0 from the
+#: publishers' history.  (A volatile publisher does not match it: see ``incompatible_qos``.)
+RECORD_QOS = lockstep_qos()
 
 # --------------------------------------------------------------------------------------------
 # Step time straight from CDR bytes
@@ -179,18 +182,19 @@ class RecorderNode(Node):
         self._wall_first: float | None = None
         self._wall_last: float | None = None
         self._wall_start = time.time()
-        # stop_after: every recorded step topic (or /clock alone) must reach this stamp
+        # stop_after: every recorded topic must reach this stamp (1 us tolerance)
         self._stop_ns = (round(self.params['stop_after'] * 1e6) * 1000 - 1000
                          if self.params['stop_after'] > 0 else None)
-        watched = [t for t in self._selected if t is not topics.CLOCK] or self._selected
-        self._pending = {self.resolve_topic_name(t.name) for t in watched}
+        self._pending = {self.resolve_topic_name(t.name) for t in self._selected}
         self._subs = []
         for topic in self._selected:
             name = self.resolve_topic_name(topic.name)
             conn = self.writer.add_topic(name, topic.type)
             cb = self._make_callback(name, conn, stamp_function(topic))
+            events = SubscriptionEventCallbacks(incompatible_qos=self._incompatible(name))
             self._subs.append(self.create_subscription(
-                message_class(topic.type), name, cb, RECORD_QOS, raw=True))
+                message_class(topic.type), name, cb, RECORD_QOS, raw=True,
+                event_callbacks=events))
         self.get_logger().info(
             f'recording {len(self._subs)} topics to {self.bag_path} ({self.params["storage"]})')
 
@@ -233,6 +237,15 @@ class RecorderNode(Node):
             return None
         return text
 
+    def _incompatible(self, name: str) -> Callable[[Any], None]:
+        def callback(event: Any) -> None:
+            self.get_logger().error(
+                f'{name}: a publisher with incompatible QoS is not recorded (the recorder '
+                f'requests reliable, transient local, depth {topics.LOCKSTEP_DEPTH}; last '
+                f'policy kind {getattr(event, "last_policy_kind", "?")})',
+                throttle_duration_sec=5.0)
+        return callback
+
     def _make_callback(self, name: str, conn: Any, stamp: Callable[[bytes], int]):
         write = self.writer.write_connection
         clock_now = self.get_clock().now
@@ -267,7 +280,7 @@ class RecorderNode(Node):
 
     @property
     def finished(self) -> bool:
-        """True once ``stop_after`` > 0 and every recorded step topic has reached it."""
+        """True once ``stop_after`` > 0 and every recorded topic has reached it."""
         return self._stop_ns is not None and not self._pending
 
     @property

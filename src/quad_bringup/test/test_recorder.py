@@ -209,6 +209,32 @@ def test_selected_topics_only(ros_context, tmp_path):
     assert times['/uav/odometry'] == [k * 10_000_000 for k in range(200)]
 
 
+def test_late_recorder_gets_the_history(ros_context, tmp_path):
+    """Messages published before the recorder exists (the plant's step 0 when the recorder
+    process is slower to start) come from the transient-local publishers' history."""
+    ctx = ros_context
+    pub = Node('publisher', namespace='quad', context=ctx)
+    pubs = _publishers(pub, ['odometry', 'clock'])
+    for k in range(50):
+        for name, msg in make_messages(k).items():
+            if name in pubs:
+                pubs[name].publish(msg)
+    rec = RecorderNode(context=ctx, namespace='quad', parameter_overrides=[
+        Parameter('bag_path', value=str(tmp_path / 'bag')),
+        Parameter('topics', value='odometry,/clock'), Parameter('stop_after', value=0.49)])
+    ex = make_executor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(pub)
+    try:
+        assert _spin_until(ex, lambda: rec.finished, 20.0), rec.counts
+    finally:
+        rec.destroy_node()
+        pub.destroy_node()
+    counts, times, _ = _bag_counts(tmp_path / 'bag')
+    assert counts == {'/quad/odometry': 50, '/clock': 50}
+    assert times['/clock'][0] == 0
+
+
 @pytest.mark.parametrize('override, needle', [
     (('storage', 'zip'), "invalid parameter 'storage' = 'zip'"),
     (('stop_after', -1.0), "invalid parameter 'stop_after' = -1.0"),
@@ -341,3 +367,37 @@ def test_stamp_reader_is_cheap():
     per = (time.perf_counter() - t0) / n
     assert per < 20e-6, per
     assert math.isclose(stamp(raw) / 1e9, 1.23)
+
+
+def test_declare_and_validate_for_the_graph_nodes(ros_context):
+    """The shared helper the lead's nodes use: conversions, descriptors, cross checks."""
+    from quad_common.ros_params import declare_and_validate
+    node = Node('position_controller', context=ros_context, parameter_overrides=[
+        Parameter('mass', value=1), Parameter('q_z', value=[1, 2, 3]),
+        Parameter('horizon_z', value=10.0), Parameter('eso_enabled', value=False)])
+    try:
+        v = declare_and_validate(node, 'position_controller')
+        assert v['mass'] == 1.0 and isinstance(v['mass'], float)
+        assert v['q_z'] == (1.0, 2.0, 3.0)
+        assert v['horizon_z'] == 10 and isinstance(v['horizon_z'], int)
+        assert v['eso_enabled'] is False and v['r_z'] == 0.05
+        assert node.get_parameter('q_z').type_ == Parameter.Type.DOUBLE_ARRAY
+        assert node.get_parameter('horizon_z').type_ == Parameter.Type.INTEGER
+        d = node.describe_parameter('horizon_z')
+        assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (1, 200)
+        assert not node.set_parameters([Parameter('mass', value=2.0)])[0].successful
+    finally:
+        node.destroy_node()
+    for over, needle in ((('position_eso_bandwidth', 100.0), 'w0 * time_step <= 0.5'),
+                         (('mass', 'heavy'), "'mass' = 'heavy'"),
+                         (('q_z', [1.0, 2.0]), 'a list of 3 finite numbers'),
+                         (('control_horizon_z', 20), 'horizon_z')):
+        bad = Node('position_controller', context=ros_context,
+                   parameter_overrides=[Parameter(over[0], value=over[1])])
+        try:
+            with pytest.raises(InvalidParametersExit) as exc:
+                declare_and_validate(bad, 'position_controller')
+            assert exc.value.code == 2 and needle in str(exc.value), str(exc.value)
+            assert '\n' not in str(exc.value)
+        finally:
+            bad.destroy_node()

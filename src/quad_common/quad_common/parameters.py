@@ -256,7 +256,7 @@ RECORDER = (
     _s('run_json', '', 'JSON object describing the run (scenario, seed, parameter_hash, '
        "wall_time, ...), stored as custom data 'quad_eso_mpc.run' ('' = none)"),
     _f('stop_after', 0.0, 'finish (close the bag; the executable exits) once every recorded '
-       'step topic has a message stamped at or after this simulated time (0 = record until '
+       'topic has a message stamped at or after this simulated time (0 = record until '
        'shutdown)', 's', 0.0, 1e9),
 )
 

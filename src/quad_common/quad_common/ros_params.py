@@ -24,6 +24,7 @@ message.  Read them back with ``node.get_parameter(name).value``.
 """
 from __future__ import annotations
 
+import array
 import sys
 from typing import Any, Collection
 
@@ -101,14 +102,19 @@ def _fail(node: Node, err: ParameterError) -> InvalidParametersExit:
     return InvalidParametersExit(message, err)
 
 
+def _python_value(value: Any) -> Any:
+    """rclpy array values (``array.array``, tuples) as lists; everything else unchanged."""
+    if isinstance(value, (list, tuple, array.array)):
+        return list(value)
+    return value
+
+
 def _declare_one(node: Node, spec: ParamSpec, read_only: bool) -> Any:
     """Declare ``spec`` (static type, converted override); return the validated value."""
     probe = node.declare_parameter(
         spec.name, ros_value(spec, spec.default), ParameterDescriptor(dynamic_typing=True))
-    given = probe.value
+    given = _python_value(probe.value)
     node.undeclare_parameter(spec.name)
-    if isinstance(given, (list, tuple)) or type(given).__name__ == 'array':
-        given = list(given)
     value = spec.validate(given)  # raises ParameterError naming value and allowed range
     node.declare_parameter(spec.name, ros_value(spec, value), descriptor_for(spec, read_only),
                            ignore_override=True)
@@ -143,8 +149,7 @@ def declare_and_validate(node: Node, node_name_key: str,
                     spec = index.get(p.name)
                     if spec is None:
                         continue
-                    proposed[p.name] = spec.validate(
-                        list(p.value) if isinstance(p.value, (list, tuple)) else p.value)
+                    proposed[p.name] = spec.validate(_python_value(p.value))
                 node_parameters(node_name_key, proposed)
             except ParameterError as err:
                 return SetParametersResult(successful=False, reason=str(err))

@@ -130,7 +130,7 @@ def params_for(mode: str, duration: float | None) -> dict:
     return scenario.load([scenario.scenario_path('paper')], over)
 
 
-# --- no-ROS modes ---------------------------------------------------------------------------------
+# --- no-ROS modes ------------------------------------------------------------------------------
 def run_no_ros(mode: str, args: argparse.Namespace, log: Callable[[str], None]) -> dict:
     import gc
 
@@ -151,8 +151,8 @@ def run_no_ros(mode: str, args: argparse.Namespace, log: Callable[[str], None]) 
         measured = i >= args.warmup
         if measured:
             walls.append(wall)
-        log(f'  {mode} {"run" if measured else "warm-up"} {i + 1 - (args.warmup if measured else 0)}: '
-            f'{wall:.3f} s, {sim / wall:.1f}x real time')
+        label = f'run {i + 1 - args.warmup}' if measured else f'warm-up {i + 1}'
+        log(f'  {mode} {label}: {wall:.3f} s, {sim / wall:.1f}x real time')
     steps = len(rec.stamps['odometry'])
     return {'sim_time': sim, 'steps': steps,
             'wall_time': spread(walls), 'real_time_factor': spread([sim / w for w in walls]),
@@ -162,7 +162,7 @@ def run_no_ros(mode: str, args: argparse.Namespace, log: Callable[[str], None]) 
             'stdout_lines_per_run': osqp_lines / (args.warmup + args.repeats)}
 
 
-# --- graph modes (subprocess) ---------------------------------------------------------------------
+# --- graph modes (subprocess) ------------------------------------------------------------------
 def _tree_rss_kb(root: int) -> int:
     """Sum of VmRSS of ``root`` and its descendants (via /proc/<pid>/task/*/children)."""
     total, stack, seen = 0, [root], set()
@@ -365,7 +365,7 @@ def time_mpc(args: argparse.Namespace, log: Callable[[str], None]) -> dict:
     return out
 
 
-# --- report ---------------------------------------------------------------------------------------
+# --- report -----------------------------------------------------------------------------------
 def targets(modes: dict, mpc_times: dict | None) -> dict:
     out = {}
     for name, res in modes.items():
@@ -415,9 +415,10 @@ def markdown(doc: dict) -> str:
         rss = f"{res['peak_rss_mb']:.0f}"
         if 'tree_rss_peak_mb' in res:
             rss += f" (tree {res['tree_rss_peak_mb']:.0f})"
+        sub = (_fmt(res['subprocess_wall_time'], '.2f') if 'subprocess_wall_time' in res
+               else '-')
         lines.append(f"| {name} | {_fmt(res['real_time_factor'], '.1f')} | "
-                     f"{_fmt(res['wall_time'], '.2f')} | "
-                     f"{_fmt(res.get('subprocess_wall_time'), '.2f') if 'subprocess_wall_time' in res else '-'} | "
+                     f"{_fmt(res['wall_time'], '.2f')} | {sub} | "
                      f"{lat_s} | {rss} | {t.get('target', '')} | "
                      f"{'yes' if t.get('met') else 'no'} |")
     lines.append('')

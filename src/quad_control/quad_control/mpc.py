@@ -74,6 +74,8 @@ class LinearMPC:
         # first move, row j of input: u0_j = -b sum_i left[j, i] (right[i] . x) / (b^2 lam_i + 1)
         self._rows = [tuple(tuple(float(left[j, i] * right[i, k]) for k in range(n))
                             for i in range(nu * m)) for j in range(m)]
+        # (lam_i, c_i0, ..., c_i(n-1)) of the first input, for the unrolled hot path
+        self._terms = tuple((lam, *row) for lam, row in zip(self._lam, self._rows[0]))
 
     def dense_sequence(self, x: Sequence[float], b: float = 1.0) -> np.ndarray:
         """Whole optimal input sequence by an explicit solve (reference implementation)."""
@@ -90,9 +92,25 @@ class LinearMPC:
         return out
 
     def first_move(self, x: Sequence[float], b: float = 1.0) -> float:
-        """First input of the optimal sequence for a single-input model (hot path)."""
+        """First input of the optimal sequence for a single-input model (hot path).
+
+        For 2 and 3 states the inner product is unrolled; the additions stay in the order of
+        the generic loop (``((0.0 + c0 x0) + c1 x1) + c2 x2``), so the result is bit for bit
+        the same.
+        """
         bb = b * b
         total = 0.0
+        n = len(x)
+        if n == 3 and self.n == 3:
+            x0, x1, x2 = x
+            for lam, c0, c1, c2 in self._terms:
+                total += (0.0 + c0 * x0 + c1 * x1 + c2 * x2) / (bb * lam + 1.0)
+            return -b * total
+        if n == 2 and self.n == 2:
+            x0, x1 = x
+            for lam, c0, c1 in self._terms:
+                total += (0.0 + c0 * x0 + c1 * x1) / (bb * lam + 1.0)
+            return -b * total
         for lam, row in zip(self._lam, self._rows[0]):
             acc = 0.0
             for c, xi in zip(row, x):
@@ -117,6 +135,12 @@ class ConstrainedMPC:
         rows, cols = pattern.nonzero()
         order = np.lexsort((rows, cols))
         self._p_index = (rows[order], cols[order])
+        # G and Rbar at the csc positions: _p_data computes only those entries, element by
+        # element the same operations as on the full matrices
+        self._g_data = mpc.g[self._p_index]
+        self._r_data = mpc.rbar[self._p_index]
+        self._last_b: float | None = None
+        self._last_p: np.ndarray | None = None
         self._solver = osqp.OSQP()
         p0 = self._p_data(1.0)
         self._solver.setup(sparse.csc_matrix((p0, (self._p_index[0], self._p_index[1])),
@@ -128,15 +152,22 @@ class ConstrainedMPC:
         self.last_iterations = 0
 
     def _p_data(self, b: float) -> np.ndarray:
-        full = 2.0 * (b * b * self.mpc.g + self.mpc.rbar)
-        return full[self._p_index]
+        """Upper-triangular csc data of ``2 (b^2 G + Rbar)`` (reused while ``b`` repeats)."""
+        if b != self._last_b or self._last_p is None:
+            self._last_p = 2.0 * (b * b * self._g_data + self._r_data)
+            self._last_b = b
+        return self._last_p
+
+    def _bounds(self, value: Sequence[float] | float) -> np.ndarray:
+        if isinstance(value, (float, int)):
+            return np.full(self.size, float(value))
+        return np.broadcast_to(np.asarray(value, float), (self.size,)).copy()
 
     def sequence(self, x: Sequence[float], b: float, lower: Sequence[float] | float,
                  upper: Sequence[float] | float) -> np.ndarray:
         """Optimal input sequence within the bounds; raises MPCError unless solved."""
         q = 2.0 * b * (self.mpc.f @ np.asarray(x, float))
-        lo = np.broadcast_to(np.asarray(lower, float), (self.size,)).copy()
-        hi = np.broadcast_to(np.asarray(upper, float), (self.size,)).copy()
+        lo, hi = self._bounds(lower), self._bounds(upper)
         self._solver.update(Px=self._p_data(b), q=q, l=lo, u=hi)
         res = self._solver.solve(raise_error=False)   # status is checked below
         if res.info.status not in ('solved', 'solved inaccurate'):

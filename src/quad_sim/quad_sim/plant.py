@@ -147,10 +147,12 @@ class Plant:
         # F_drag = -R D R^T (v - v_wind) = R D air  (SPEC section 2, optional)
         return fw, (tx, ty, tz), (dx * air[0], dy * air[1], dz * air[2]), R
 
-    def _derivative(self, state: State, wind, thrusts, w_sq, u, gyro) -> State:
+    def _derivative(self, state: State, wind, thrusts, w_sq, u, gyro, aero=None) -> State:
+        """State derivative; ``aero`` may pass ``_aero`` of this very state (computed once)."""
         v = self.config.vehicle
         _, _, _, vx, vy, vz, qw, qx, qy, qz, p, q, r = state
-        fw, (twx, twy, twz), (fdx, fdy, fdz), R = self._aero(state, wind, thrusts, w_sq)
+        fw, (twx, twy, twz), (fdx, fdy, fdz), R = (
+            aero if aero is not None else self._aero(state, wind, thrusts, w_sq))
         m = v.mass
         f_axial = u[0] + fw + fdz
         ax = (R[0] * fdx + R[1] * fdy + R[2] * f_axial) / m
@@ -172,9 +174,10 @@ class Plant:
         """What ``control`` and ``wind`` would apply at the current state (no integration)."""
         return self._report(self._inputs(control), wind)
 
-    def _report(self, inputs, wind) -> StepReport:
+    def _report(self, inputs, wind, aero=None) -> StepReport:
         w_sq, saturated, thrusts, _, speeds, _ = inputs
-        fw, torque, drag, _ = self._aero(self.state, wind, thrusts, w_sq)
+        fw, torque, drag, _ = aero if aero is not None else self._aero(self.state, wind,
+                                                                         thrusts, w_sq)
         return StepReport(speeds, saturated, (drag[0], drag[1], fw + drag[2]), torque)
 
     def step(self, control: Sequence[float], wind: Sequence[float]) -> StepReport:
@@ -182,18 +185,21 @@ class Plant:
         if self.failure is not None:
             raise PlantError(self.failure)
         inputs = self._inputs(control)
-        report = self._report(inputs, wind)
         w_sq, _, thrusts, u, _, gyro = inputs
         h = self.config.time_step
         s0 = self.state
-        k1 = self._derivative(s0, wind, thrusts, w_sq, u, gyro)
-        k2 = self._derivative(tuple(a + 0.5 * h * b for a, b in zip(s0, k1)),
+        # the wind effect at s0 serves both the report and the first RK4 stage
+        aero0 = self._aero(s0, wind, thrusts, w_sq)
+        report = self._report(inputs, wind, aero0)
+        half, sixth = 0.5 * h, h / 6.0     # as evaluated in a + 0.5 * h * b, h / 6.0 * (...)
+        k1 = self._derivative(s0, wind, thrusts, w_sq, u, gyro, aero0)
+        k2 = self._derivative([a + half * b for a, b in zip(s0, k1)],
                               wind, thrusts, w_sq, u, gyro)
-        k3 = self._derivative(tuple(a + 0.5 * h * b for a, b in zip(s0, k2)),
+        k3 = self._derivative([a + half * b for a, b in zip(s0, k2)],
                               wind, thrusts, w_sq, u, gyro)
-        k4 = self._derivative(tuple(a + h * b for a, b in zip(s0, k3)),
+        k4 = self._derivative([a + h * b for a, b in zip(s0, k3)],
                               wind, thrusts, w_sq, u, gyro)
-        s = [a + h / 6.0 * (b + 2.0 * c + 2.0 * d + e)
+        s = [a + sixth * (b + 2.0 * c + 2.0 * d + e)
              for a, b, c, d, e in zip(s0, k1, k2, k3, k4)]
         norm = math.sqrt(s[6] * s[6] + s[7] * s[7] + s[8] * s[8] + s[9] * s[9])
         s[6:10] = [c / norm for c in s[6:10]] if norm > 0.0 else s[6:10]

@@ -1,8 +1,10 @@
 """The ROS 2 graph: lockstep in one process and in many, equal to the no-ROS loop bit for bit.
 
-Equality is exact (``np.array_equal``): every node calls the same cores on the same float64
-values the plain loop uses (messages carry float64, step times are rebuilt as ``k * dt``), so
-any difference at all is a bug in the lockstep or in a conversion, not round-off.
+Data equality is exact (``np.array_equal``): every node calls the same cores on the same
+float64 values the plain loop uses (messages carry float64, step times are rebuilt as
+``k * dt``), so any difference at all is a bug in the lockstep or in a conversion, not
+round-off.  Records of recorded runs are read back from the bag, whose header stamps are
+integer nanoseconds: those stamps are compared to ``k * dt`` within 1 ns, their resolution.
 """
 from __future__ import annotations
 
@@ -33,7 +35,8 @@ def no_ros_record(overrides: dict):
 def assert_records_equal(rec, ref) -> None:
     for topic in ref.data:
         assert rec.data[topic].shape == ref.data[topic].shape, topic
-        assert np.array_equal(rec.stamps[topic], ref.stamps[topic]), topic
+        np.testing.assert_allclose(rec.stamps[topic], ref.stamps[topic], rtol=0, atol=1e-9,
+                                   err_msg=topic)
         assert np.array_equal(rec.data[topic], ref.data[topic]), (
             f'{topic}: max difference {np.abs(rec.data[topic] - ref.data[topic]).max():g}')
 

@@ -78,6 +78,20 @@ class Collector(Node):
         return self.builder.build(meta)
 
 
+class ClockMonitor(Node):
+    """Follows ``/clock`` only (one delivery per step): progress while a recorder records."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        from rosgraph_msgs.msg import Clock
+        kwargs.setdefault('namespace', topics.NAMESPACE)
+        super().__init__('clock_monitor', **kwargs)
+        self.sim_time = 0.0
+        self.create_subscription(Clock, topics.CLOCK.name, self._on_clock, lockstep_qos())
+
+    def _on_clock(self, msg: Any) -> None:
+        self.sim_time = stamp_seconds(msg.clock)
+
+
 def spin_until(executor: Any, done: Callable[[], bool], timeout: float,
                tick: Callable[[], None] | None = None) -> bool:
     """Spin ``executor`` until ``done()``; False on wall-clock ``timeout``."""

@@ -155,9 +155,16 @@ def _recorder_overrides(bag: Path | None, storage: str, params: dict, run_info: 
             'run_json': json.dumps(run_info), 'stop_after': last_step_time}
 
 
+def _bag_record(bag: Path) -> RunRecord:
+    """The run as recorded: the bag read back (so the metrics are those of the bag)."""
+    from .bag import read_bag
+    return read_bag(bag)
+
+
 def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: str,
                    domain_id: int, run_info: dict, progress: Progress, timeout: float
                    ) -> RunRecord:
+    """All nodes on one executor; with a bag, the record is read back from it."""
     import rclpy
     from rclpy.context import Context
     from rclpy.parameter import Parameter
@@ -175,35 +182,30 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
     rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list = []
     executor = None
+    recorder = collector = None
     try:
         nodes = graph.build_nodes(str(params_file), ctx)
-        collector = graph.Collector(last, dt, context=ctx)
-        nodes.append(collector)
-        recorder = None
+        plant = nodes[0]
         if bag is not None:
             over = _recorder_overrides(bag, storage, params, run_info, last * dt)
-            recorder = RecorderNode(context=ctx, namespace=topics.NAMESPACE, parameter_overrides=[
-                Parameter(k, value=v) for k, v in over.items()])
-            nodes.insert(0, recorder)
+            recorder = RecorderNode(context=ctx, namespace=topics.NAMESPACE,
+                                    parameter_overrides=[Parameter(k, value=v)
+                                                         for k, v in over.items()])
+            monitor = graph.ClockMonitor(context=ctx)
+            nodes += [recorder, monitor]
+            finished = lambda: recorder.finished  # noqa: E731
+        else:
+            monitor = collector = graph.Collector(last, dt, context=ctx)
+            nodes.append(collector)
+            finished = lambda: collector.complete  # noqa: E731
         executor = make_executor(context=ctx)
         for n in nodes:
             executor.add_node(n)
-        plant = nodes[1 if recorder else 0]
-
-        def done() -> bool:
-            if plant.failure is not None:
-                return True
-            return collector.complete and (recorder is None or recorder.finished)
-
-        ok = graph.spin_until(executor, done, timeout,
-                              lambda: progress.show(collector.sim_time))
-        rec = collector.record()
-        if plant.failure is not None:
-            rec.meta['failure'] = f'plant: {plant.failure}'
-        elif not ok:
+        ok = graph.spin_until(executor, lambda: plant.failure is not None or finished(),
+                              timeout, lambda: progress.show(monitor.sim_time))
+        if not ok:
             raise LaunchError(f'timeout: the run did not reach its end within {timeout:g} s '
-                              f'(simulated time {collector.sim_time:.2f} s)', EXIT_TIMEOUT)
-        return rec
+                              f'(simulated time {monitor.sim_time:.2f} s)', EXIT_TIMEOUT)
     finally:
         for n in nodes:
             close = getattr(n, 'close', None)
@@ -214,6 +216,10 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         for n in nodes:
             n.destroy_node()
         rclpy.shutdown(context=ctx)
+    rec = collector.record() if collector is not None else _bag_record(bag)
+    if plant.failure is not None:
+        rec.meta['failure'] = f'plant: {plant.failure}'
+    return rec
 
 
 class ProcessGroup:
@@ -267,9 +273,15 @@ class ProcessGroup:
             log.close()
 
 
+#: How often the launcher checks its children (s): often enough to notice a dead node within
+#: a fraction of a second, rarely enough to cost nothing next to the DDS traffic.
+POLL_PERIOD = 0.2
+
+
 def run_processes(params: dict, params_file: Path, bag: Path | None, storage: str,
                   domain_id: int, run_info: dict, progress: Progress, timeout: float,
                   log_dir: Path) -> RunRecord:
+    """One OS process per node; with a bag, the record is read back from it."""
     import rclpy
     from rclpy.context import Context
     from rclpy.signals import SignalHandlerOptions
@@ -282,13 +294,14 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
     last = int(round(params['plant']['duration'] / dt))
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    os.environ['ROS_DOMAIN_ID'] = str(domain_id)
     group = ProcessGroup(log_dir, env)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
-    collector = graph.Collector(last, dt, context=ctx)
+    collector = None if bag is not None else graph.Collector(last, dt, context=ctx)
+    monitor = collector or graph.ClockMonitor(context=ctx)
     executor = make_executor(context=ctx)
-    executor.add_node(collector)
+    executor.add_node(monitor)
+    failure = None
     try:
         if bag is not None:
             over = _recorder_overrides(bag, storage, params, run_info, last * dt)
@@ -296,35 +309,41 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
         for name in scenario.GRAPH_NODES:
             group.start(name, NODE_MODULES[name], ['--params-file', str(params_file)])
         deadline = time.monotonic() + timeout
+        next_poll = 0.0
         while True:
             executor.spin_once(timeout_sec=0.05)
-            progress.show(collector.sim_time)
-            dead = group.dead()
-            recorder_done = 'recorder' not in group.procs or \
-                group.procs['recorder'].poll() == 0
-            if collector.complete and recorder_done:
+            now = time.monotonic()
+            if now < next_poll:
+                continue
+            next_poll = now + POLL_PERIOD
+            progress.show(monitor.sim_time)
+            codes = {n: p.poll() for n, p in group.procs.items()}
+            if (collector.complete if collector is not None else codes['recorder'] == 0):
                 break
-            failed = [(n, c) for n, c in dead if not (n == 'recorder' and c == 0)]
+            failed = [(n, c) for n, c in codes.items()
+                      if c is not None and not (n == 'recorder' and c == 0)]
             if failed:
                 name, code = failed[0]
-                rec = collector.record()
                 if name == 'plant' and code == EXIT_DIVERGED:
-                    rec.meta['failure'] = 'plant: ' + group.tail('plant', 1).strip()
-                    return rec
+                    failure = 'plant: ' + group.tail('plant', 1).strip()
+                    break
                 group.stop()
                 raise LaunchError(f"node '{name}' died with exit code {code}; its last log "
                                   f"lines:\n{group.tail(name)}", EXIT_NODE_DIED)
-            if time.monotonic() > deadline:
+            if now > deadline:
                 group.stop()
                 raise LaunchError(f'timeout: the run did not reach its end within '
-                                  f'{timeout:g} s (simulated time {collector.sim_time:.2f} s)',
+                                  f'{timeout:g} s (simulated time {monitor.sim_time:.2f} s)',
                                   EXIT_TIMEOUT)
-        return collector.record()
     finally:
         group.stop()
         executor.shutdown()
-        collector.destroy_node()
+        monitor.destroy_node()
         rclpy.shutdown(context=ctx)
+    rec = collector.record() if collector is not None else _bag_record(bag)
+    if failure:
+        rec.meta['failure'] = failure
+    return rec
 
 
 def _quote_params(values: dict[str, Any]) -> list[str]:

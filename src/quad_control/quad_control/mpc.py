@@ -147,7 +147,7 @@ class ConstrainedMPC:
                                              shape=(size, size)),
                            np.zeros(size), sparse.identity(size, format='csc'),
                            -np.ones(size), np.ones(size), verbose=False, warm_starting=True,
-                           eps_abs=eps, eps_rel=eps, polishing=True, max_iter=20000)
+                           eps_abs=eps, eps_rel=eps, polishing=False, max_iter=20000)
         self.size = size
         self.last_iterations = 0
 

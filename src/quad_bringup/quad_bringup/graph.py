@@ -14,14 +14,29 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from quad_common import topics
+from quad_common import cdr, topics
 from quad_common.lockstep import lockstep_qos
-from quad_common.records import (RecordBuilder, RunRecord, array_row, odometry_row,
-                                 stamp_seconds, wrench_row)
+from quad_common.records import RecordBuilder, RunRecord, stamp_seconds
 
-_TYPES = {'nav_msgs/msg/Odometry': (Odometry, odometry_row, True),
-          'geometry_msgs/msg/WrenchStamped': (WrenchStamped, wrench_row, True),
-          'std_msgs/msg/Float64MultiArray': (Float64MultiArray, array_row, False)}
+def _odometry(buf: bytes) -> tuple[float, tuple]:
+    (sec, ns), _, _, row = cdr.decode_odometry(buf)
+    return sec + ns * 1e-9, row
+
+
+def _wrench(buf: bytes) -> tuple[float, tuple]:
+    (sec, ns), _, row = cdr.decode_wrench(buf)
+    return sec + ns * 1e-9, row
+
+
+def _array(buf: bytes) -> tuple[float, tuple]:
+    _, data = cdr.decode_array(buf)
+    return data[0], data[1:]
+
+
+#: Message class (for the type support) and raw decoder -> (stamp, row) per topic type.
+_TYPES = {'nav_msgs/msg/Odometry': (Odometry, _odometry),
+          'geometry_msgs/msg/WrenchStamped': (WrenchStamped, _wrench),
+          'std_msgs/msg/Float64MultiArray': (Float64MultiArray, _array)}
 
 
 def node_factories() -> dict[str, Callable[..., Node]]:
@@ -47,20 +62,19 @@ class Collector(Node):
         self.latest: dict[str, float] = {}
         self._done: set[str] = set()
         for topic in topics.STEP_TOPICS:
-            msg_type, row, has_header = _TYPES[topic.type]
-            self.create_subscription(msg_type, topic.name, self._callback(topic.name, row,
-                                                                           has_header),
-                                     lockstep_qos())
+            msg_type, decode = _TYPES[topic.type]
+            self.create_subscription(msg_type, topic.name, self._callback(topic.name, decode),
+                                     lockstep_qos(), raw=True)
 
-    def _callback(self, name: str, row: Callable, has_header: bool) -> Callable:
+    def _callback(self, name: str, decode: Callable) -> Callable:
         add = self.builder.add
         end = self.last_step_time - 1e-9
         dt = self.dt
 
-        def callback(msg: Any) -> None:
-            # the step time as the cores see it: k dt, not sec + nanosec 1e-9
-            t = round(stamp_seconds(msg.header.stamp) / dt) * dt if has_header else msg.data[0]
-            add(name, t, row(msg))
+        def callback(buf: bytes) -> None:
+            stamp, row = decode(buf)
+            t = round(stamp / dt) * dt   # the step time as the cores see it: k dt
+            add(name, t, row)
             self.latest[name] = t
             if t >= end:
                 self._done.add(name)

@@ -52,19 +52,22 @@ class LockstepNode(Node):
                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def subscribe(self, topic: Topic, msg_type: type, parse: Callable[[Any], tuple],
-                  input_name: str | None = None) -> None:
-        """Subscribe with the lockstep QoS; ``parse(msg) -> (step, value)`` may raise."""
+                  input_name: str | None = None, raw: bool = True) -> None:
+        """Subscribe with the lockstep QoS; ``parse(msg) -> (step, value)`` may raise.
+
+        With ``raw`` (the default) ``parse`` receives the serialized bytes (see ``cdr``).
+        """
         name = input_name or topic.name
 
         def callback(msg: Any) -> None:
             try:
                 k, value = parse(msg)
-            except (MessageError, ValueError, TypeError, AttributeError) as exc:
+            except (MessageError, ValueError, TypeError, AttributeError, OverflowError) as exc:
                 self.reject(topic, str(exc))
                 return
             self.offer(topic, name, k, value)
 
-        self.create_subscription(msg_type, topic.name, callback, lockstep_qos())
+        self.create_subscription(msg_type, topic.name, callback, lockstep_qos(), raw=raw)
 
     def reject(self, topic: Topic, reason: str) -> None:
         self.rejected += 1

@@ -1,8 +1,10 @@
-"""Conversions between the graph's ROS messages and plain float rows (rclpy message types).
+"""Conversions between the graph's ROS messages and plain float rows.
 
 Builders take the rows the cores produce; parsers validate what arrives and raise
 ``MessageError`` (from ``layouts``) for anything that must be rejected: wrong layout or
-length, non-finite values, a non-unit quaternion, a stamp off the step grid.
+length, non-finite values, a non-unit quaternion, a stamp off the step grid.  Each parser
+exists for rclpy message objects and, with the ``_raw`` suffix, for serialized CDR bytes
+(what the lockstep nodes use: see ``cdr``); both run the same checks.
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
+from . import cdr
 from .layouts import Layout, MessageError
 from .measurement import Measurement, measure
 from .records import odometry_row, wrench_row
@@ -28,8 +31,8 @@ _LAYOUTS: dict[str, MultiArrayLayout] = {}
 
 def stamp_of_step(k: int, dt: float) -> Time:
     """builtin_interfaces/Time of step ``k`` (nanoseconds rounded from k dt)."""
-    ns = int(round(k * dt * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    sec, ns = stamp_parts(k, dt)
+    return Time(sec=sec, nanosec=ns)
 
 
 def step_of_time(t: float, dt: float) -> int:
@@ -44,6 +47,12 @@ def step_of_time(t: float, dt: float) -> int:
 
 def step_of_stamp(stamp: Time, dt: float) -> int:
     return step_of_time(stamp.sec + stamp.nanosec * 1e-9, dt)
+
+
+def stamp_parts(k: int, dt: float) -> tuple[int, int]:
+    """(sec, nanosec) of step ``k``, as ``stamp_of_step``."""
+    ns = int(round(k * dt * 1e9))
+    return ns // 1_000_000_000, ns % 1_000_000_000
 
 
 def _layout(layout: Layout) -> MultiArrayLayout:
@@ -65,10 +74,25 @@ def array_msg(layout: Layout, t: float, values: Sequence[float]) -> Float64Multi
     return msg
 
 
+def _checked_array(layout: Layout, labels, data, dt: float) -> tuple[int, tuple]:
+    values = layout.check(labels, data)
+    return step_of_time(values[0], dt), values[1:]
+
+
 def parse_array(layout: Layout, msg: Float64MultiArray, dt: float) -> tuple[int, tuple]:
     """(step, values without t) of a received array; MessageError if it must be rejected."""
-    values = layout.check([d.label for d in msg.layout.dim], msg.data)
-    return step_of_time(values[0], dt), values[1:]
+    return _checked_array(layout, [d.label for d in msg.layout.dim], msg.data, dt)
+
+
+def parse_array_raw(layout: Layout, buf: bytes, dt: float) -> tuple[int, tuple]:
+    """``parse_array`` of a serialized Float64MultiArray."""
+    labels, data = cdr.decode_array(buf)
+    return _checked_array(layout, labels, data, dt)
+
+
+def array_bytes(layout: Layout, t: float, values: Sequence[float]) -> bytes:
+    """Serialized ``array_msg``."""
+    return cdr.encode_array(layout, (t, *values))
 
 
 def odometry_msg(row: Sequence[float], stamp: Time) -> Odometry:
@@ -91,6 +115,17 @@ def parse_odometry(msg: Odometry, dt: float) -> tuple[int, tuple, Measurement]:
     return step_of_stamp(msg.header.stamp, dt), row, measure(row)
 
 
+def parse_odometry_raw(buf: bytes, dt: float) -> tuple[int, tuple, Measurement]:
+    """``parse_odometry`` of a serialized Odometry."""
+    (sec, ns), _, _, row = cdr.decode_odometry(buf)
+    return step_of_time(sec + ns * 1e-9, dt), row, measure(row)
+
+
+def odometry_bytes(row: Sequence[float], k: int, dt: float) -> bytes:
+    """Serialized ``odometry_msg`` of step ``k``."""
+    return cdr.encode_odometry(row, *stamp_parts(k, dt), WORLD_FRAME, BODY_FRAME)
+
+
 def wrench_msg(row: Sequence[float], stamp: Time, frame: str = BODY_FRAME) -> WrenchStamped:
     msg = WrenchStamped()
     msg.header.stamp = stamp
@@ -100,14 +135,43 @@ def wrench_msg(row: Sequence[float], stamp: Time, frame: str = BODY_FRAME) -> Wr
     return msg
 
 
-def parse_wrench(msg: WrenchStamped, dt: float) -> tuple[int, tuple]:
-    """(step, [fx, fy, fz, tx, ty, tz]) of a received wrench; MessageError if rejected."""
-    row = wrench_row(msg)
-    for name, v in zip(('force.x', 'force.y', 'force.z', 'torque.x', 'torque.y', 'torque.z'), row):
+_WRENCH_FIELDS = ('force.x', 'force.y', 'force.z', 'torque.x', 'torque.y', 'torque.z')
+
+
+def _checked_wrench(t: float, row: tuple, dt: float) -> tuple[int, tuple]:
+    for name, v in zip(_WRENCH_FIELDS, row):
         if not math.isfinite(v):
             raise MessageError(f'{name} is not finite ({v})')
-    return step_of_stamp(msg.header.stamp, dt), row
+    return step_of_time(t, dt), row
+
+
+def parse_wrench(msg: WrenchStamped, dt: float) -> tuple[int, tuple]:
+    """(step, [fx, fy, fz, tx, ty, tz]) of a received wrench; MessageError if rejected."""
+    stamp = msg.header.stamp
+    return _checked_wrench(stamp.sec + stamp.nanosec * 1e-9, wrench_row(msg), dt)
+
+
+def parse_wrench_raw(buf: bytes, dt: float) -> tuple[int, tuple]:
+    """``parse_wrench`` of a serialized WrenchStamped."""
+    (sec, ns), _, row = cdr.decode_wrench(buf)
+    return _checked_wrench(sec + ns * 1e-9, row, dt)
+
+
+def wrench_bytes(row: Sequence[float], k: int, dt: float, frame: str = BODY_FRAME) -> bytes:
+    """Serialized ``wrench_msg`` of step ``k``."""
+    return cdr.encode_wrench(row, *stamp_parts(k, dt), frame)
 
 
 def clock_msg(stamp: Time) -> Clock:
     return Clock(clock=stamp)
+
+
+def clock_bytes(k: int, dt: float) -> bytes:
+    """Serialized /clock of step ``k``."""
+    return cdr.encode_clock(*stamp_parts(k, dt))
+
+
+def parse_clock_raw(buf: bytes, dt: float) -> int:
+    """Step of a serialized /clock message."""
+    sec, ns = cdr.decode_clock(buf)
+    return step_of_time(sec + ns * 1e-9, dt)

@@ -16,6 +16,8 @@ from typing import Any, Callable
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
+from .ros_params import InvalidParametersExit
+
 EXIT_INVALID_PARAMETERS = 2
 EXIT_FAILURE = 3
 
@@ -53,7 +55,8 @@ def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = Non
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:
-        print(f'{name}: {exc}', file=sys.stderr)
+        if not isinstance(exc, InvalidParametersExit):  # that one is logged already, one line
+            print(f'{name}: {exc}', file=sys.stderr)
         code = exc.code if isinstance(exc.code, int) else EXIT_INVALID_PARAMETERS
     finally:
         if node is not None:

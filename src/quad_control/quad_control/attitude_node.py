@@ -14,7 +14,7 @@ from std_msgs.msg import Float64MultiArray
 
 from quad_common import layouts, topics
 from quad_common.lockstep import LockstepNode, lockstep_qos
-from quad_common.messages import array_msg, parse_array, stamp_of_step, wrench_msg
+from quad_common.messages import array_bytes, parse_array_raw, wrench_bytes
 from quad_common.node_main import run_node
 from quad_common.ros_params import declare_and_validate
 
@@ -37,15 +37,15 @@ class AttitudeNode(LockstepNode):
                                                    topics.ATTITUDE_OBSERVER.name, qos)
         self.subscribe(topics.ODOMETRY, Odometry, lambda m: parse_measurement(m, dt))
         self.subscribe(topics.ATTITUDE_SETPOINT, Float64MultiArray,
-                       lambda m: parse_array(layouts.ATTITUDE_SETPOINT, m, dt))
+                       lambda m: parse_array_raw(layouts.ATTITUDE_SETPOINT, m, dt))
         self.start_watchdog(p['input_timeout'])
 
     def on_step(self, k: int, inputs: dict[str, Any]) -> None:
         t = k * self.dt
         control, observer = self.controller.step(inputs[topics.ODOMETRY.name],
                                                  inputs[topics.ATTITUDE_SETPOINT.name])
-        self._control_pub.publish(wrench_msg((0.0, 0.0, *control), stamp_of_step(k, self.dt)))
-        self._observer_pub.publish(array_msg(layouts.ATTITUDE_OBSERVER, t, observer))
+        self._control_pub.publish(wrench_bytes((0.0, 0.0, *control), k, self.dt))
+        self._observer_pub.publish(array_bytes(layouts.ATTITUDE_OBSERVER, t, observer))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -147,4 +147,6 @@ class PositionController:
             e, de, ie = err[i]
             acc.append(ref[6 + i] - kp * e - kd * de - ki * ie - comp[i])
         thrust = min(max(m * (acc[2] + g) / uz, c.min_thrust), c.max_thrust)
+        if thrust <= 0.0:  # no thrust, no direction to steer: ask for level attitude
+            return thrust, 0.0, 0.0
         return thrust, m * acc[0] / thrust, m * acc[1] / thrust

@@ -13,16 +13,16 @@ from std_msgs.msg import Float64MultiArray
 
 from quad_common import layouts, topics
 from quad_common.lockstep import LockstepNode, lockstep_qos
-from quad_common.messages import array_msg, parse_array, parse_odometry
+from quad_common.messages import array_bytes, parse_array_raw, parse_odometry_raw
 from quad_common.node_main import run_node
 from quad_common.ros_params import declare_and_validate
 
 from .position import PositionConfig, PositionController
 
 
-def parse_measurement(msg: Odometry, dt: float) -> tuple[int, Any]:
-    """(step, Measurement) of an odometry message, for the controllers."""
-    k, _, meas = parse_odometry(msg, dt)
+def parse_measurement(msg: bytes, dt: float) -> tuple[int, Any]:
+    """(step, Measurement) of a serialized odometry message, for the controllers."""
+    k, _, meas = parse_odometry_raw(msg, dt)
     return k, meas
 
 
@@ -42,15 +42,15 @@ class PositionNode(LockstepNode):
                                                    topics.POSITION_OBSERVER.name, qos)
         self.subscribe(topics.ODOMETRY, Odometry, lambda m: parse_measurement(m, dt))
         self.subscribe(topics.REFERENCE, Float64MultiArray,
-                       lambda m: parse_array(layouts.REFERENCE, m, dt))
+                       lambda m: parse_array_raw(layouts.REFERENCE, m, dt))
         self.start_watchdog(p['input_timeout'])
 
     def on_step(self, k: int, inputs: dict[str, Any]) -> None:
         t = k * self.dt
         setpoint, observer = self.controller.step(inputs[topics.ODOMETRY.name],
                                                   inputs[topics.REFERENCE.name])
-        self._setpoint_pub.publish(array_msg(layouts.ATTITUDE_SETPOINT, t, setpoint))
-        self._observer_pub.publish(array_msg(layouts.POSITION_OBSERVER, t, observer))
+        self._setpoint_pub.publish(array_bytes(layouts.ATTITUDE_SETPOINT, t, setpoint))
+        self._observer_pub.publish(array_bytes(layouts.POSITION_OBSERVER, t, observer))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -12,7 +12,7 @@ from std_msgs.msg import Float64MultiArray
 
 from quad_common import layouts, topics
 from quad_common.lockstep import LockstepNode, lockstep_qos
-from quad_common.messages import array_msg, step_of_stamp
+from quad_common.messages import array_bytes, parse_clock_raw
 from quad_common.node_main import run_node
 from quad_common.ros_params import declare_and_validate
 
@@ -30,12 +30,12 @@ class ReferenceNode(LockstepNode):
         self.reference = Reference(ReferenceConfig.from_params(p))
         self._pub = self.create_publisher(Float64MultiArray, topics.REFERENCE.name,
                                           lockstep_qos())
-        self.subscribe(topics.CLOCK, Clock, lambda m: (step_of_stamp(m.clock, dt), None))
+        self.subscribe(topics.CLOCK, Clock, lambda m: (parse_clock_raw(m, dt), None))
         self.start_watchdog(p['input_timeout'])
 
     def on_step(self, k: int, inputs: dict[str, Any]) -> None:
         t = k * self.dt
-        self._pub.publish(array_msg(layouts.REFERENCE, t, self.reference.at(t)))
+        self._pub.publish(array_bytes(layouts.REFERENCE, t, self.reference.at(t)))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -25,8 +25,8 @@ from std_msgs.msg import Float64MultiArray
 
 from quad_common import layouts, topics
 from quad_common.lockstep import LockstepNode, lockstep_qos
-from quad_common.messages import (array_msg, clock_msg, odometry_msg, parse_array, parse_wrench,
-                                  stamp_of_step, wrench_msg)
+from quad_common.messages import (array_bytes, clock_bytes, odometry_bytes, parse_array_raw,
+                                  parse_wrench_raw, wrench_bytes)
 from quad_common.node_main import run_node
 from quad_common.ros_params import declare_and_validate
 
@@ -50,9 +50,9 @@ class PlantNode(LockstepNode):
         self._wrench_pub = self.create_publisher(WrenchStamped, topics.WIND_WRENCH.name, qos)
         self._rotor_pub = self.create_publisher(Float64MultiArray, topics.ROTOR_SPEEDS.name, qos)
         dt = self.dt
-        self.subscribe(topics.CONTROL, WrenchStamped, lambda m: parse_wrench(m, dt))
+        self.subscribe(topics.CONTROL, WrenchStamped, lambda m: parse_wrench_raw(m, dt))
         self.subscribe(topics.WIND_VELOCITY, Float64MultiArray,
-                       lambda m: parse_array(layouts.WIND_VELOCITY, m, dt))
+                       lambda m: parse_array_raw(layouts.WIND_VELOCITY, m, dt))
         self.start_watchdog(p['input_timeout'])
         self._wall_start = time.monotonic()
         self._step_times_path = os.environ.get('QUAD_STEP_TIMES') or None
@@ -62,9 +62,8 @@ class PlantNode(LockstepNode):
     def _publish_state(self, k: int) -> None:
         if self._step_times is not None:
             self._step_times.append(time.perf_counter())
-        stamp = stamp_of_step(k, self.dt)
-        self._clock_pub.publish(clock_msg(stamp))
-        self._odom_pub.publish(odometry_msg(self.plant.odometry_row(), stamp))
+        self._clock_pub.publish(clock_bytes(k, self.dt))
+        self._odom_pub.publish(odometry_bytes(self.plant.odometry_row(), k, self.dt))
 
     def on_step(self, k: int, inputs: dict[str, Any]) -> None:
         control_row = inputs[topics.CONTROL.name]
@@ -72,13 +71,12 @@ class PlantNode(LockstepNode):
         wind = inputs[topics.WIND_VELOCITY.name][:3]
         final = k >= self.last_step
         report = self.plant.apply(control, wind) if final else self.plant.step(control, wind)
-        stamp = stamp_of_step(k, self.dt)
         t = k * self.dt
-        self._wrench_pub.publish(wrench_msg((*report.wind_force_body, *report.wind_torque),
-                                            stamp))
-        self._rotor_pub.publish(array_msg(layouts.ROTOR_SPEEDS, t,
-                                          (*report.rotor_speeds,
-                                           1.0 if report.saturated else 0.0)))
+        self._wrench_pub.publish(wrench_bytes((*report.wind_force_body, *report.wind_torque),
+                                              k, self.dt))
+        self._rotor_pub.publish(array_bytes(layouts.ROTOR_SPEEDS, t,
+                                            (*report.rotor_speeds,
+                                             1.0 if report.saturated else 0.0)))
         if self.plant.failure is not None:
             self.failure = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * self.dt:.2f} s): '
                             f'{self.plant.failure}')

@@ -14,7 +14,7 @@ from std_msgs.msg import Float64MultiArray
 
 from quad_common import layouts, topics
 from quad_common.lockstep import LockstepNode, lockstep_qos
-from quad_common.messages import array_msg, parse_odometry
+from quad_common.messages import array_bytes, parse_odometry_raw
 from quad_common.node_main import run_node
 from quad_common.ros_params import declare_and_validate
 
@@ -35,15 +35,15 @@ class WindNode(LockstepNode):
         self.start_watchdog(p['input_timeout'])
 
     @staticmethod
-    def _parse(msg: Odometry, dt: float) -> tuple[int, Any]:
-        k, _, meas = parse_odometry(msg, dt)
+    def _parse(msg: bytes, dt: float) -> tuple[int, Any]:
+        k, _, meas = parse_odometry_raw(msg, dt)
         return k, meas
 
     def on_step(self, k: int, inputs: dict[str, Any]) -> None:
         meas = inputs[topics.ODOMETRY.name]
         t = k * self.dt
         wind_world, uvw = self.wind.step(t, meas.position, meas.velocity)
-        self._pub.publish(array_msg(layouts.WIND_VELOCITY, t, (*wind_world, *uvw)))
+        self._pub.publish(array_bytes(layouts.WIND_VELOCITY, t, (*wind_world, *uvw)))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,182 @@
+"""Direct CDR encoding and decoding of the graph's four message types (no rclpy import).
+
+Converting a ROS message between its C and Python forms costs rclpy tens of microseconds
+(an Odometry about 38 us), and the graph moves about 40 messages per step, so the lockstep
+nodes publish and subscribe serialized bytes and use these codecs instead.  The format is
+plain little-endian CDR (XCDR1, as rmw_fastrtps writes it, OMG DDS-XTypes 1.3 section 7.4.1):
+a 4-byte encapsulation header, then fields aligned to their size relative to the end of that
+header.  Tests check every codec against ``rclpy.serialization`` both ways.
+
+Decoders return plain tuples and raise ``MessageError`` for truncated or malformed bytes.
+"""
+from __future__ import annotations
+
+import struct
+from typing import Sequence
+
+from .layouts import Layout, MessageError
+
+_ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR little endian, no options
+_HDR = 4
+_U32 = struct.Struct('<I')
+_TIME = struct.Struct('<iI')
+_D3 = struct.Struct('<3d')
+_D6 = struct.Struct('<6d')
+_D7 = struct.Struct('<7d')
+_ZERO_COV = bytes(36 * 8)
+
+
+def _pad(n: int, align: int) -> int:
+    """Bytes of padding after ``n`` body bytes to reach ``align``."""
+    return (-n) % align
+
+
+def _string(text: str, offset: int) -> bytes:
+    """A CDR string (uint32 length with NUL, bytes, NUL) starting at body ``offset``."""
+    raw = text.encode() + b'\x00'
+    return b'\x00' * _pad(offset, 4) + _U32.pack(len(raw)) + raw
+
+
+class _Reader:
+    """Sequential reader over a CDR body with alignment."""
+
+    __slots__ = ('buf', 'pos')
+
+    def __init__(self, buf: bytes) -> None:
+        if len(buf) < _HDR or buf[1] != 1:
+            raise MessageError('not a little-endian CDR message')
+        self.buf = buf
+        self.pos = _HDR
+
+    def align(self, n: int) -> None:
+        self.pos += (-(self.pos - _HDR)) % n
+
+    def unpack(self, st: struct.Struct, align: int) -> tuple:
+        self.align(align)
+        end = self.pos + st.size
+        if end > len(self.buf):
+            raise MessageError('truncated message')
+        out = st.unpack_from(self.buf, self.pos)
+        self.pos = end
+        return out
+
+    def string(self) -> str:
+        (n,) = self.unpack(_U32, 4)
+        end = self.pos + n
+        if n == 0 or end > len(self.buf):
+            raise MessageError('truncated or malformed string')
+        raw = self.buf[self.pos:end - 1]
+        self.pos = end
+        try:
+            return raw.decode()
+        except UnicodeDecodeError:
+            raise MessageError('string is not UTF-8') from None
+
+    def skip(self, n: int, align: int) -> None:
+        self.align(align)
+        self.pos += n
+        if self.pos > len(self.buf):
+            raise MessageError('truncated message')
+
+
+def _header(sec: int, nanosec: int, frame: str) -> bytes:
+    return _TIME.pack(sec, nanosec) + _string(frame, 8)
+
+
+# --- rosgraph_msgs/Clock ------------------------------------------------------------------------
+def encode_clock(sec: int, nanosec: int) -> bytes:
+    return _ENCAPSULATION + _TIME.pack(sec, nanosec)
+
+
+def decode_clock(buf: bytes) -> tuple[int, int]:
+    return _Reader(buf).unpack(_TIME, 4)
+
+
+# --- nav_msgs/Odometry --------------------------------------------------------------------------
+def encode_odometry(row: Sequence[float], sec: int, nanosec: int, frame: str,
+                    child: str) -> bytes:
+    """Odometry with pose = row[0:7] (x, y, z, qx, qy, qz, qw), twist = row[7:13]; zero
+    covariances."""
+    body = _header(sec, nanosec, frame)
+    body += _string(child, len(body))
+    body += b'\x00' * _pad(len(body), 8)
+    return b''.join((_ENCAPSULATION, body, _D7.pack(*row[:7]), _ZERO_COV, _D6.pack(*row[7:13]),
+                     _ZERO_COV))
+
+
+def decode_odometry(buf: bytes) -> tuple[tuple[int, int], str, str, tuple[float, ...]]:
+    """(stamp, frame_id, child_frame_id, 13-value odometry row)."""
+    r = _Reader(buf)
+    stamp = r.unpack(_TIME, 4)
+    frame = r.string()
+    child = r.string()
+    pose = r.unpack(_D7, 8)
+    r.skip(36 * 8, 8)
+    twist = r.unpack(_D6, 8)
+    r.skip(36 * 8, 8)
+    return stamp, frame, child, pose + twist
+
+
+# --- geometry_msgs/WrenchStamped ----------------------------------------------------------------
+def encode_wrench(row: Sequence[float], sec: int, nanosec: int, frame: str) -> bytes:
+    body = _header(sec, nanosec, frame)
+    body += b'\x00' * _pad(len(body), 8)
+    return _ENCAPSULATION + body + _D6.pack(*row)
+
+
+def decode_wrench(buf: bytes) -> tuple[tuple[int, int], str, tuple[float, ...]]:
+    """(stamp, frame_id, [fx, fy, fz, tx, ty, tz])."""
+    r = _Reader(buf)
+    stamp = r.unpack(_TIME, 4)
+    frame = r.string()
+    return stamp, frame, r.unpack(_D6, 8)
+
+
+# --- std_msgs/Float64MultiArray -----------------------------------------------------------------
+_LAYOUT_BYTES: dict[str, bytes] = {}
+
+
+def _u32(body: bytes, value: int) -> bytes:
+    """``body`` followed by a 4-aligned uint32."""
+    return body + b'\x00' * _pad(len(body), 4) + _U32.pack(value)
+
+
+def _layout_body(layout: Layout) -> bytes:
+    """Serialized ``layout`` field (dims labelled by field, size 1, stride 1; offset 0)."""
+    cached = _LAYOUT_BYTES.get(layout.name)
+    if cached is None:
+        body = _U32.pack(len(layout.fields))
+        for name in layout.fields:
+            body += _string(name, len(body))
+            body = _u32(_u32(body, 1), 1)
+        cached = _LAYOUT_BYTES[layout.name] = _u32(body, 0)
+    return cached
+
+
+def encode_array(layout: Layout, values: Sequence[float]) -> bytes:
+    """Float64MultiArray with ``values`` (t first) and the layout's labels."""
+    if len(values) != layout.size:
+        raise MessageError(f'{len(values)} values for the {layout.name} layout of {layout.size}')
+    n = len(values)
+    body = _u32(_layout_body(layout), n)
+    body += b'\x00' * _pad(len(body), 8)
+    return _ENCAPSULATION + body + struct.pack(f'<{n}d', *values)
+
+
+def decode_array(buf: bytes) -> tuple[tuple[str, ...], tuple[float, ...]]:
+    """(labels of layout.dim, data)."""
+    r = _Reader(buf)
+    (ndim,) = r.unpack(_U32, 4)
+    if ndim > 1024:
+        raise MessageError(f'implausible layout with {ndim} dimensions')
+    labels = []
+    for _ in range(ndim):
+        labels.append(r.string())
+        r.unpack(_U32, 4)
+        r.unpack(_U32, 4)
+    r.unpack(_U32, 4)              # data_offset
+    (n,) = r.unpack(_U32, 4)
+    if n > 1 << 20:
+        raise MessageError(f'implausible array of {n} values')
+    data = r.unpack(struct.Struct(f'<{n}d'), 8) if n else ()
+    return tuple(labels), data

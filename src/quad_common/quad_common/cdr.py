@@ -163,6 +163,27 @@ def encode_array(layout: Layout, values: Sequence[float]) -> bytes:
     return _ENCAPSULATION + body + struct.pack(f'<{n}d', *values)
 
 
+_PREFIXES: dict[str, tuple[bytes, struct.Struct]] = {}
+
+
+def decode_array_as(layout: Layout, buf: bytes) -> tuple[tuple[str, ...], tuple[float, ...]]:
+    """``decode_array`` with a fast path for bytes that carry exactly ``layout``'s labels.
+
+    Our own publishers always write the same layout bytes, so a prefix comparison replaces
+    parsing a dozen strings; anything else goes through the general decoder.
+    """
+    cached = _PREFIXES.get(layout.name)
+    if cached is None:
+        body = _u32(_layout_body(layout), layout.size)
+        body += b'\x00' * _pad(len(body), 8)
+        cached = _PREFIXES[layout.name] = (_ENCAPSULATION + body,
+                                           struct.Struct(f'<{layout.size}d'))
+    prefix, values = cached
+    if len(buf) == len(prefix) + values.size and buf.startswith(prefix):
+        return layout.fields, values.unpack_from(buf, len(prefix))
+    return decode_array(buf)
+
+
 def decode_array(buf: bytes) -> tuple[tuple[str, ...], tuple[float, ...]]:
     """(labels of layout.dim, data)."""
     r = _Reader(buf)

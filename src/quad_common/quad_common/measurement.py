@@ -58,5 +58,9 @@ def measure(row: Sequence[float]) -> Measurement:
     roll_rate = p + sr * tp * q + cr * tp * r
     pitch_rate = cr * q - sr * r
     yaw_rate = (sr * q + cr * r) / cp
+    # finite inputs of absurd size (or rates at gimbal lock) can overflow what is derived
+    for v in (*velocity, roll_rate, pitch_rate, yaw_rate):
+        if not math.isfinite(v):
+            raise MessageError(f'odometry velocity or rates too large: derived value {v}')
     return Measurement((x, y, z), velocity, (roll, pitch, yaw), (roll_rate, pitch_rate, yaw_rate),
                        (p, q, r), (r02, r12, r22))

@@ -86,7 +86,7 @@ def parse_array(layout: Layout, msg: Float64MultiArray, dt: float) -> tuple[int,
 
 def parse_array_raw(layout: Layout, buf: bytes, dt: float) -> tuple[int, tuple]:
     """``parse_array`` of a serialized Float64MultiArray."""
-    labels, data = cdr.decode_array(buf)
+    labels, data = cdr.decode_array_as(layout, buf)
     return _checked_array(layout, labels, data, dt)
 
 

@@ -60,6 +60,19 @@ def test_array(layout):
     assert cdr.decode_array(raw) == (layout.fields, tuple(values))
 
 
+@pytest.mark.parametrize('layout', layouts.ALL, ids=lambda lay: lay.name)
+def test_array_fast_path_equals_general_decoder(layout):
+    values = rand_row(layout.size)
+    raw = cdr.encode_array(layout, values)
+    assert cdr.decode_array_as(layout, raw) == cdr.decode_array(raw)
+    # other layouts, extra bytes or a changed label take the general path and still decode
+    other = layouts.REFERENCE if layout is not layouts.REFERENCE else layouts.ROTOR_SPEEDS
+    assert cdr.decode_array_as(other, raw) == cdr.decode_array(raw)
+    assert cdr.decode_array_as(layout, raw + b'\x00' * 8)[0] == layout.fields
+    renamed = raw.replace(b't\x00', b'T\x00', 1)
+    assert cdr.decode_array_as(layout, renamed)[0][0] == 'T'
+
+
 def test_array_decoder_reads_foreign_layouts():
     msg = Float64MultiArray()
     msg.layout.dim = [MultiArrayDimension(label='abcde', size=3, stride=3)]

@@ -11,7 +11,6 @@ continuous observer instead would bias E3 by about ``-w0^3 dt^2 / 12`` times the
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 #: SPEC section 6: the closed loop was seen to diverge at w0 dt = 1.2 although the observer
 #: alone is stable there, so bandwidths beyond w0 dt = 0.5 are refused.
@@ -44,7 +43,8 @@ class LinearESO:
             gu, gy = gd[:, 1], gd @ gain     # E+ = Ad E + Gd (e2 (b u - g) + L y)
         elif discretisation == 'zoh':
             # exact model of the chain of integrators with b u held over the step
-            phi = scipy.linalg.expm(np.diag([1.0, 1.0], 1) * dt)
+            # exp(A dt) of the nilpotent chain is exactly I + A dt + (A dt)^2 / 2
+            phi = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
             gu = np.array([0.5 * dt * dt, dt, 0.0])
             # Ackermann: Ld = p(Phi) O^-1 e3 with p(z) = (z - exp(-w0 dt))^3, O = [C; C Phi; C Phi^2]
             rho = np.exp(-w0 * dt)

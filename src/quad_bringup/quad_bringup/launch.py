@@ -155,10 +155,16 @@ def _recorder_overrides(bag: Path | None, storage: str, params: dict, run_info: 
             'run_json': json.dumps(run_info), 'stop_after': last_step_time}
 
 
-def _bag_record(bag: Path) -> RunRecord:
+def _bag_record(bag: Path, failure: str | None = None) -> RunRecord:
     """The run as recorded: the bag read back (so the metrics are those of the bag)."""
-    from .bag import read_bag
-    return read_bag(bag)
+    from .bag import BagError, read_bag
+    try:
+        return read_bag(bag)
+    except BagError as err:  # one line, with the failure that ended the run if any
+        if failure:
+            raise LaunchError(f'{failure}; the bag cannot be read back: {err}',
+                              EXIT_DIVERGED) from None
+        raise LaunchError(f'the bag cannot be read back: {err}', EXIT_NODE_DIED) from None
 
 
 def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: str,
@@ -206,6 +212,16 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         if not ok:
             raise LaunchError(f'timeout: the run did not reach its end within {timeout:g} s '
                               f'(simulated time {monitor.sim_time:.2f} s)', EXIT_TIMEOUT)
+        if plant.failure is not None:
+            # steps 0 .. ran - 1 were published, the last ones maybe not delivered yet
+            ran = plant.expected_step
+            if recorder is not None:
+                arrived = lambda: all(n >= ran for n in recorder.counts.values())  # noqa: E731
+            else:
+                arrived = lambda: all(  # noqa: E731
+                    collector.latest.get(t.name, -1.0) >= (ran - 1) * dt - 1e-9
+                    for t in topics.STEP_TOPICS)
+            graph.spin_until(executor, arrived, 5.0)
     finally:
         for n in nodes:
             close = getattr(n, 'close', None)
@@ -216,9 +232,10 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         for n in nodes:
             n.destroy_node()
         rclpy.shutdown(context=ctx)
-    rec = collector.record() if collector is not None else _bag_record(bag)
-    if plant.failure is not None:
-        rec.meta['failure'] = f'plant: {plant.failure}'
+    failure = f'plant: {plant.failure}' if plant.failure is not None else None
+    rec = collector.record() if collector is not None else _bag_record(bag, failure)
+    if failure:
+        rec.meta['failure'] = failure
     return rec
 
 
@@ -325,7 +342,8 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
             if failed:
                 name, code = failed[0]
                 if name == 'plant' and code == EXIT_DIVERGED:
-                    failure = 'plant: ' + group.tail('plant', 1).strip()
+                    line = group.tail('plant', 1).strip()  # run_node's 'plant: <failure>'
+                    failure = line if line.startswith('plant: ') else 'plant: ' + line
                     break
                 group.stop()
                 raise LaunchError(f"node '{name}' died with exit code {code}; its last log "
@@ -340,7 +358,7 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
         executor.shutdown()
         monitor.destroy_node()
         rclpy.shutdown(context=ctx)
-    rec = collector.record() if collector is not None else _bag_record(bag)
+    rec = collector.record() if collector is not None else _bag_record(bag, failure)
     if failure:
         rec.meta['failure'] = failure
     return rec

@@ -88,7 +88,10 @@ class ParamSpec:
     def _number(self, v: Any, whole: Any) -> float:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ParameterError(self.name, whole, self.allowed())
-        v = float(v)
+        try:
+            v = float(v)
+        except OverflowError:  # an int beyond the float range
+            raise ParameterError(self.name, whole, self.allowed()) from None
         if not math.isfinite(v):
             raise ParameterError(self.name, whole, self.allowed())
         self._check_range(v, whole)

@@ -1,0 +1,697 @@
+"""quad-sweep: robustness sweeps of the no-ROS closed loop on dask.distributed, and their report.
+
+``quad-sweep run`` flies every case of a grid (controller x Dryden form x drag x W20 x seed)
+with ``quad_bringup.loop.run`` on ``scenario.load([scenario_path(SCENARIO)], overrides)`` and
+appends one row per case to a parquet table::
+
+    quad-sweep run --seeds 20 --w20 0,5,10,15 --controllers eso_mpc,mpc_no_eso,pid \\
+        --forms paper --drag off --out results/study.parquet [--workers 2] [--scheduler ADDR]
+
+* The cases run on a ``dask.distributed`` ``LocalCluster`` (worker processes, one thread each;
+  ``--workers`` defaults to the number of cores) or on an existing scheduler (``--scheduler
+  tcp://host:8786``).
+* Controllers are named sets of overrides (``CONTROLLERS``): ``eso_mpc`` = the defaults (the
+  paper's ESO-MPC), ``mpc_no_eso`` = ``eso_enabled: false``, ``pid`` = ``position_controller:
+  pid, attitude_controller: pid, eso_enabled: false`` (the classic cascaded PID baseline, gains
+  from ``scripts/tune_pid.py``).  ``--define NAME=JSON`` adds one.
+* ``--drag off`` = ``drag_coefficients [0, 0, 0]`` (the paper); ``on`` = ``[0.1, 0.1, 0.2]``
+  N s/m (linear rotor drag, SPEC section 2).  ``--forms`` sets ``dryden_form``.
+* ``--set KEY=VALUE`` (VALUE read as YAML, repeatable) overrides parameters of every case, e.g.
+  ``--set duration=12 --set wind_start=2 --set wind_end=10`` for a short sweep.
+* Each row: the case columns (``KEY_COLUMNS``), ``status`` (``ok``; ``unstable`` = the run
+  finished but the 3-D RMSE over its last 5 s is ``STABLE_BOUND`` m or more; ``diverged`` = the
+  plant stopped the run: crash, tilt or non-finite state; ``error`` = the case raised, e.g. an
+  invalid parameter), ``stable`` (status ok), ``failure`` (the reason), the flattened
+  ``quad_bringup.metrics.compute_metrics`` keys (``rmse_axis.x``, ...) plus
+  ``rmse_3d_last_5s``, ``case_wall_time``, ``finished_at`` (UTC), ``worker`` and ``run_id``
+  (one per invocation).
+* Resumable: every finished case is written at once to ``<out>.parts/<hash>.json`` and the
+  parts are merged into ``<out>`` (atomically) when the sweep ends.  A case whose key (the
+  case columns) is already in the table or in a part is skipped, so an interrupted sweep
+  re-run with the same arguments does only the rest.  ``--retry-errors`` re-runs the cases
+  whose status is ``error``.
+* A case that raises is recorded with its reason and the sweep goes on.
+* ROS mode (running each case through the ROS 2 graph) is not implemented: the no-ROS loop
+  gives the same trajectory bit for bit (SPEC section 8) and is what the sweep is for.
+
+``quad-sweep report --table results/study.parquet --out docs`` writes ``docs/study.md`` with
+box plots (``docs/study/*.png``) of ``rmse_3d_after_5s`` per controller against W20, the
+fraction of stable runs, and medians and IQRs.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import hashlib
+import json
+import logging
+import math
+import os
+import socket
+import sys
+import time
+import traceback
+import uuid
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import yaml
+
+#: Named controllers: overrides applied on top of the scenario.
+CONTROLLERS: dict[str, dict[str, Any]] = {
+    'eso_mpc': {},
+    'mpc_no_eso': {'eso_enabled': False},
+    'pid': {'position_controller': 'pid', 'attitude_controller': 'pid', 'eso_enabled': False},
+}
+#: Labels for the report.
+CONTROLLER_LABELS = {'eso_mpc': 'ESO-MPC (paper)', 'mpc_no_eso': 'MPC without ESO',
+                     'pid': 'cascaded PID'}
+#: ``--drag`` values: linear rotor drag D = diag(dx, dy, dz) in base_link [N s/m].
+DRAG = {'off': [0.0, 0.0, 0.0], 'on': [0.1, 0.1, 0.2]}
+#: The columns that identify a case (the skip key).
+KEY_COLUMNS = ('scenario', 'controller', 'form', 'drag', 'w20', 'seed', 'overrides')
+#: A finished run is 'unstable' if its 3-D RMSE over the last 5 s is at least this [m].
+STABLE_BOUND = 0.5
+#: Seconds at the end of a run over which ``rmse_3d_last_5s`` is taken.
+LAST_WINDOW = 5.0
+
+
+def canonical_json(value: Any) -> str:
+    return json.dumps(value, sort_keys=True, separators=(',', ':'))
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a sweep.  ``overrides`` is the canonical JSON of every override besides the
+    case columns: the controller's definition merged with the sweep's ``--set`` values."""
+
+    scenario: str
+    controller: str
+    form: str
+    drag: str
+    w20: float
+    seed: int
+    overrides: str = '{}'
+    #: the sweep's own overrides (``--set``), already inside ``overrides``; not in the key
+    base_overrides: str = '{}'
+
+    @property
+    def key(self) -> tuple:
+        return (self.scenario, self.controller, self.form, self.drag, float(self.w20),
+                int(self.seed), self.overrides)
+
+    def parameter_overrides(self) -> dict[str, Any]:
+        if self.drag not in DRAG:
+            raise ValueError(f'unknown drag setting {self.drag!r} (known: {", ".join(DRAG)})')
+        return {**json.loads(self.overrides), 'dryden_form': self.form,
+                'drag_coefficients': list(DRAG[self.drag]), 'w20': float(self.w20),
+                'seed': int(self.seed)}
+
+
+def key_of(row: Mapping[str, Any]) -> tuple:
+    return (str(row['scenario']), str(row['controller']), str(row['form']), str(row['drag']),
+            float(row['w20']), int(row['seed']), str(row['overrides']))
+
+
+def key_hash(key: tuple) -> str:
+    return hashlib.sha256(canonical_json(list(key)).encode()).hexdigest()[:20]
+
+
+def make_cases(seeds: Iterable[int], w20s: Iterable[float], controllers: Iterable[str],
+               forms: Iterable[str] = ('paper',), drags: Iterable[str] = ('off',),
+               scenario_name: str = 'paper', overrides: Mapping[str, Any] | None = None,
+               definitions: Mapping[str, Mapping[str, Any]] | None = None) -> list[Case]:
+    """The grid, in a fixed order (controller, form, drag, W20, seed)."""
+    defs = {**CONTROLLERS, **(definitions or {})}
+    cases = []
+    for c in controllers:
+        if c not in defs:
+            raise ValueError(f'unknown controller {c!r} (known: {", ".join(defs)}; '
+                             'add one with --define NAME=JSON)')
+        extra = canonical_json({**(overrides or {}), **defs[c]})
+        base = canonical_json(dict(overrides or {}))
+        for form in forms:
+            for drag in drags:
+                if drag not in DRAG:
+                    raise ValueError(f'unknown drag setting {drag!r} (known: {", ".join(DRAG)})')
+                for w in w20s:
+                    for s in seeds:
+                        cases.append(Case(scenario_name, c, form, drag, float(w), int(s), extra,
+                                          base))
+    return cases
+
+
+# --------------------------------------------------------------------------------------------
+# One case (runs on a worker)
+# --------------------------------------------------------------------------------------------
+
+def _rmse_last(record, seconds: float) -> float | None:
+    import numpy as np
+
+    from quad_bringup.metrics import position_errors
+    keys, e = position_errors(record)
+    if not len(keys):
+        return None
+    sel = keys >= keys[-1] - round(seconds * 1e6)
+    return float(np.sqrt(np.mean(np.sum(e[sel] ** 2, axis=1))))
+
+
+def _cell(v: Any) -> Any:
+    """Parquet-friendly scalar: lists become JSON, non-finite floats None."""
+    if isinstance(v, (list, tuple, dict)):
+        return canonical_json(v)
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
+    """Fly one case; never raises: an exception becomes status 'error' with its reason."""
+    from quad_bringup import loop, scenario
+    from quad_bringup.metrics import compute_metrics, flatten
+
+    if not isinstance(case, Case):
+        case = Case(**case)
+    start = time.perf_counter()
+    row: dict[str, Any] = dict(asdict(case))
+    row.update(status='error', stable=False, failure=None, parameter_hash=None)
+    try:
+        params = scenario.load([scenario.scenario_path(case.scenario)],
+                               case.parameter_overrides())
+        phash = scenario.parameter_hash(params)
+        rec = loop.run(params, {'scenario': case.scenario, 'seed': case.seed,
+                                'parameter_hash': phash})
+        failure = rec.meta['run']['failure']
+        metrics = flatten(compute_metrics(rec, scenario.flat(params)))
+        for k in ('scenario', 'seed', 'parameter_hash'):
+            metrics.pop(k, None)
+        row.update({k: _cell(v) for k, v in metrics.items()})
+        row['rmse_3d_last_5s'] = _rmse_last(rec, LAST_WINDOW)
+        row['parameter_hash'] = phash
+        if failure is not None:
+            row.update(status='diverged', failure=failure)
+        elif row['rmse_3d_last_5s'] is None or not row['rmse_3d_last_5s'] < STABLE_BOUND:
+            row.update(status='unstable',
+                       failure=f'RMSE over the last {LAST_WINDOW:g} s is '
+                               f'{row["rmse_3d_last_5s"]:.3g} m >= {STABLE_BOUND:g} m')
+        else:
+            row.update(status='ok', stable=True)
+    except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
+        last = traceback.extract_tb(exc.__traceback__)[-1]
+        row['failure'] = (f'{type(exc).__name__}: {exc} '
+                          f'({Path(last.filename).name}:{last.lineno})')
+    row['case_wall_time'] = time.perf_counter() - start
+    row['finished_at'] = _dt.datetime.now(_dt.timezone.utc).isoformat()
+    row['worker'] = f'{socket.gethostname()}:{os.getpid()}'
+    return row
+
+
+# --------------------------------------------------------------------------------------------
+# The table: parquet + per-case parts
+# --------------------------------------------------------------------------------------------
+
+def parts_dir(out: str | Path) -> Path:
+    out = Path(out)
+    return out.with_name(out.name + '.parts')
+
+
+def _write_part(out: Path, row: Mapping[str, Any]) -> None:
+    d = parts_dir(out)
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / f'{key_hash(key_of(row))}.json'
+    tmp = path.with_suffix('.tmp')
+    tmp.write_text(json.dumps(row, sort_keys=True))
+    os.replace(tmp, path)
+
+
+def _read_parts(out: Path) -> list[dict[str, Any]]:
+    d = parts_dir(out)
+    if not d.is_dir():
+        return []
+    rows = []
+    for p in sorted(d.glob('*.json')):
+        try:
+            rows.append(json.loads(p.read_text()))
+        except (OSError, ValueError):   # a part cut short by a kill: that case is re-run
+            continue
+    return rows
+
+
+def load_table(path: str | Path):
+    """The table (parquet) plus any parts not yet merged, newest row per key, sorted."""
+    import pandas as pd
+
+    path = Path(path)
+    frames = []
+    if path.exists():
+        frames.append(pd.read_parquet(path))
+    parts = _read_parts(path)
+    if parts:
+        frames.append(pd.DataFrame(parts))
+    if not frames:
+        return pd.DataFrame(columns=list(KEY_COLUMNS))
+    df = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
+    if df.empty:
+        return df
+    df = df.sort_values('finished_at', kind='stable')
+    df['_key'] = [key_hash(key_of(r)) for r in df[list(KEY_COLUMNS)].to_dict('records')]
+    df = df.drop_duplicates('_key', keep='last').drop(columns='_key')
+    df = df.sort_values(list(KEY_COLUMNS), kind='stable').reset_index(drop=True)
+    return df
+
+
+def merge(path: str | Path):
+    """Fold the parts into the parquet table (written to a temporary file, then renamed)."""
+    path = Path(path)
+    parts = sorted(parts_dir(path).glob('*.json')) if parts_dir(path).is_dir() else []
+    df = load_table(path)
+    if not parts and path.exists():
+        return df
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + '.tmp')
+    df.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+    for p in parts:
+        p.unlink(missing_ok=True)
+    try:
+        parts_dir(path).rmdir()
+    except OSError:
+        pass
+    return df
+
+
+# --------------------------------------------------------------------------------------------
+# The sweep
+# --------------------------------------------------------------------------------------------
+
+def _cluster(scheduler: str | None, workers: int | None):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None = None,
+              workers: int | None = None, client=None, retry_errors: bool = False,
+              progress=None) -> dict[str, Any]:
+    """Run the cases not yet in ``out`` and merge; returns counts and the run id.
+
+    ``client``: an existing ``dask.distributed.Client`` (else one is made from ``scheduler``
+    or a LocalCluster of ``workers`` processes).  ``progress(done, total, row)`` is called
+    after each finished case.
+    """
+    from dask.distributed import as_completed
+
+    out = Path(out)
+    table = load_table(out)
+    done = set()
+    if len(table):
+        for r in table.to_dict('records'):
+            if retry_errors and r.get('status') == 'error':
+                continue
+            done.add(key_of(r))
+    seen: set = set()
+    todo = []
+    for c in cases:
+        if c.key not in done and c.key not in seen:
+            seen.add(c.key)
+            todo.append(c)
+    run_id = uuid.uuid4().hex[:12]
+    summary = {'cases': len(cases), 'skipped': len(cases) - len(todo), 'ran': 0,
+               'not_ok': 0, 'run_id': run_id, 'table': str(out), 'wall_time': 0.0}
+    start = time.perf_counter()
+    if todo:
+        own = client is None
+        cluster = None
+        if own:
+            client, cluster = _cluster(scheduler, workers)
+        try:
+            payload = [asdict(c) for c in todo]
+            futures = client.map(run_case, payload, pure=False)
+            by_future = dict(zip(futures, todo))
+            for fut in as_completed(futures):
+                case = by_future[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # noqa: BLE001 - e.g. a worker died
+                    row = {**asdict(case), 'status': 'error', 'stable': False,
+                           'failure': f'{type(exc).__name__} on the cluster: {exc}',
+                           'finished_at': _dt.datetime.now(_dt.timezone.utc).isoformat()}
+                row['run_id'] = run_id
+                _write_part(out, row)
+                summary['ran'] += 1
+                summary['not_ok'] += row.get('status') != 'ok'
+                if progress is not None:
+                    progress(summary['ran'], len(todo), row)
+                fut.release()
+        finally:
+            if own:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    merge(out)
+    summary['wall_time'] = time.perf_counter() - start
+    return summary
+
+
+# --------------------------------------------------------------------------------------------
+# The report
+# --------------------------------------------------------------------------------------------
+
+def _fmt(v: float | None, digits: int = 4) -> str:
+    return '-' if v is None or not math.isfinite(v) else f'{v:.{digits}f}'
+
+
+def _group_label(group: Mapping[str, Any]) -> str:
+    return f"{group['scenario']}_{group['form']}_drag-{group['drag']}"
+
+
+def _quantiles(values) -> tuple[float, float, float]:
+    import numpy as np
+    if not len(values):
+        return (math.nan,) * 3
+    q = np.quantile(np.asarray(values, float), [0.25, 0.5, 0.75])
+    return float(q[0]), float(q[1]), float(q[2])
+
+
+def _box_plot(sub, controllers, w20s, metric, path: Path, title: str) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8.0, 4.6))
+    width = 0.8 / max(len(controllers), 1)
+    colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    for j, c in enumerate(controllers):
+        data, pos = [], []
+        for i, w in enumerate(w20s):
+            vals = sub[(sub.controller == c) & (sub.w20 == w) & sub.stable][metric].dropna()
+            data.append(vals.to_numpy(float))
+            pos.append(i + (j - (len(controllers) - 1) / 2) * width)
+        colour = colours[j % len(colours)]
+        keep = [k for k, d in enumerate(data) if len(d)]
+        if keep:
+            bp = ax.boxplot([data[k] for k in keep], positions=[pos[k] for k in keep],
+                            widths=width * 0.85, patch_artist=True, manage_ticks=False,
+                            flierprops={'marker': '.', 'markersize': 4,
+                                        'markeredgecolor': colour})
+            for box in bp['boxes']:
+                box.set_facecolor(colour)
+                box.set_alpha(0.55)
+            for med in bp['medians']:
+                med.set_color('black')
+        ax.plot([], [], 's', color=colour, alpha=0.55, label=CONTROLLER_LABELS.get(c, c))
+    ax.set_xticks(range(len(w20s)))
+    ax.set_xticklabels([f'{w:g}' for w in w20s])
+    ax.set_xlabel('W20 (m/s), turbulence intensity sigma_w = 0.1 W20')
+    ax.set_ylabel(f'{metric} (m)')
+    ax.set_yscale('log')
+    ax.grid(True, which='both', axis='y', alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, loc='upper left')
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, metadata={'Software': None})
+    plt.close(fig)
+
+
+def report(table_path: str | Path, out_dir: str | Path) -> Path:
+    """Write ``<out_dir>/study.md`` and ``<out_dir>/study/*.png`` from a sweep table."""
+    import numpy as np
+
+    df = load_table(table_path)
+    out_dir = Path(out_dir)
+    fig_dir = out_dir / 'study'
+    if df.empty:
+        raise SystemExit(f'{table_path}: no rows')
+    order = [c for c in ('eso_mpc', 'mpc_no_eso', 'pid') if c in set(df.controller)]
+    order += sorted(set(df.controller) - set(order))
+    group_cols = ['scenario', 'form', 'drag', 'base_overrides']
+    df = df.copy()
+    if 'base_overrides' not in df:
+        df['base_overrides'] = '{}'
+    df['base_overrides'] = df['base_overrides'].fillna('{}')
+    n_total = len(df)
+    lines = [
+        '# Robustness study: ESO-MPC against baselines in Dryden turbulence',
+        '',
+        f'Generated by `quad-sweep report --table {table_path} --out {out_dir}` from '
+        f'{n_total} runs of the no-ROS closed loop (`quad-sweep run`, one row per run in '
+        f'`{table_path}`; total compute {df["case_wall_time"].sum():.0f} s). The paper '
+        'scenario (helix, 40 s, turbulence window [10, 25) s, zero mean wind) with the '
+        'Dryden intensity W20 varied; each seed is one turbulence realisation, the same for '
+        'every controller, so the controllers are compared on paired runs.',
+        '',
+        'Controllers: `eso_mpc` = the paper\'s ESO-MPC (defaults); `mpc_no_eso` = the same MPC '
+        'with `eso_enabled: false`; `pid` = cascaded PID, `position_controller: pid`, '
+        '`attitude_controller: pid`, `eso_enabled: false`, gains tuned by '
+        '`scripts/tune_pid.py` under the ESO-MPC\'s actuation budget (`docs/pid_tuning.md`). '
+        f'Stable = the run finished (no crash, tilt or non-finite state) and its 3-D RMSE over '
+        f'the last {LAST_WINDOW:g} s is below {STABLE_BOUND:g} m. `rmse_3d_after_5s` = 3-D '
+        'position RMSE over [5, 40] s; `max_error_wind` = largest 3-D error in the wind '
+        'window. Medians and IQR (25th-75th percentile) are over the stable runs.',
+        '',
+    ]
+    result_lines: list[str] = []
+    for gkey, sub in df.groupby(group_cols, sort=True):
+        group = dict(zip(group_cols, gkey))
+        label = _group_label(group)
+        w20s = sorted(set(sub.w20))
+        ctrls = [c for c in order if c in set(sub.controller)]
+        seeds = sorted(set(sub.seed))
+        base = json.loads(group['base_overrides'])
+        lines += [f'## {group["scenario"]} scenario, Dryden form `{group["form"]}`, drag '
+                  f'{group["drag"]} ({DRAG.get(group["drag"])} N s/m)', '']
+        if base:
+            lines += [f'Overrides of every run: `{canonical_json(base)}`.', '']
+        lines += [f'{len(sub)} runs: {len(ctrls)} controllers x W20 in '
+                  f'{{{", ".join(f"{w:g}" for w in w20s)}}} m/s x {len(seeds)} seeds '
+                  f'({seeds[0]}-{seeds[-1]}).', '']
+        figs = []
+        for metric in ('rmse_3d_after_5s', 'max_error_wind'):
+            if metric not in sub:
+                continue
+            png = fig_dir / f'{metric}_{label}.png'
+            _box_plot(sub, ctrls, w20s, metric, png,
+                      f'{metric}, {group["scenario"]} scenario, {group["form"]} form, drag '
+                      f'{group["drag"]} (stable runs, {len(seeds)} seeds)')
+            figs.append((metric, png))
+        for metric, png in figs:
+            lines += [f'![{metric}]({png.relative_to(out_dir).as_posix()})', '']
+        # ---- stable fraction -----------------------------------------------------------------
+        lines += ['### Stable runs', '',
+                  '| controller | ' + ' | '.join(f'W20 = {w:g}' for w in w20s) + ' |',
+                  '|---|' + '---:|' * len(w20s)]
+        for c in ctrls:
+            cells = []
+            for w in w20s:
+                s = sub[(sub.controller == c) & (sub.w20 == w)]
+                cells.append(f'{int(s.stable.sum())}/{len(s)}')
+            lines.append(f'| {c} | ' + ' | '.join(cells) + ' |')
+        lines.append('')
+        # ---- medians and IQR -----------------------------------------------------------------
+        lines += ['### Medians and IQR (stable runs)', '',
+                  '| controller | W20 (m/s) | stable | rmse_3d_after_5s median (m) | IQR (m) '
+                  '| max_error_wind median (m) | IQR (m) | rmse_3d_wind median (m) |',
+                  '|---|---:|---:|---:|---|---:|---|---:|']
+        med: dict = {}
+        for c in ctrls:
+            for w in w20s:
+                s = sub[(sub.controller == c) & (sub.w20 == w)]
+                ok = s[s.stable]
+                q = _quantiles(ok['rmse_3d_after_5s'].dropna()) if len(ok) else (math.nan,) * 3
+                qm = _quantiles(ok['max_error_wind'].dropna()) if len(ok) else (math.nan,) * 3
+                qw = _quantiles(ok['rmse_3d_wind'].dropna()) if len(ok) else (math.nan,) * 3
+                med[(c, w)] = q[1]
+                lines.append(f'| {c} | {w:g} | {len(ok)}/{len(s)} | {_fmt(q[1])} | '
+                             f'{_fmt(q[0])}-{_fmt(q[2])} | {_fmt(qm[1])} | '
+                             f'{_fmt(qm[0])}-{_fmt(qm[2])} | {_fmt(qw[1])} |')
+        lines.append('')
+        # ---- paired comparison ---------------------------------------------------------------
+        if 'eso_mpc' in ctrls and len(ctrls) > 1:
+            lines += ['### Paired comparison with the ESO-MPC', '',
+                      'Per seed (same turbulence): the fraction of seeds where the ESO-MPC\'s '
+                      '`rmse_3d_after_5s` is lower than the other controller\'s (an unstable '
+                      'or failed run counts as a loss for it), and the median ratio '
+                      'other / ESO-MPC over seeds where both are stable.', '',
+                      '| other controller | W20 (m/s) | ESO-MPC better | median ratio |',
+                      '|---|---:|---:|---:|']
+            piv = sub.pivot_table(index=['w20', 'seed'], columns='controller',
+                                  values='rmse_3d_after_5s', aggfunc='first')
+            stab = sub.pivot_table(index=['w20', 'seed'], columns='controller',
+                                   values='stable', aggfunc='first')
+            for c in ctrls:
+                if c == 'eso_mpc':
+                    continue
+                for w in w20s:
+                    if w not in piv.index.get_level_values(0):
+                        continue
+                    a = piv.loc[w]
+                    st = stab.loc[w].astype(bool)
+                    wins, both, ratios = 0, 0, []
+                    for seed in a.index:
+                        e_ok = bool(st.loc[seed].get('eso_mpc', False))
+                        o_ok = bool(st.loc[seed].get(c, False))
+                        ev, ov = a.loc[seed].get('eso_mpc'), a.loc[seed].get(c)
+                        if not (e_ok or o_ok):
+                            continue
+                        both += 1
+                        if e_ok and (not o_ok or ev < ov):
+                            wins += 1
+                        if e_ok and o_ok:
+                            ratios.append(ov / ev)
+                    ratio = float(np.median(ratios)) if ratios else math.nan
+                    lines.append(f'| {c} | {w:g} | {wins}/{both} | {_fmt(ratio, 2)} |')
+            lines.append('')
+        result_lines += _main_result(group, ctrls, w20s, med, sub)
+    lines += ['## Main result', ''] + result_lines + [
+        '',
+        '## Caveats', '',
+        '* The model has no sensor noise, no actuator dynamics and no delay. In it, higher '
+        'feedback gains always track better, so any baseline\'s ranking depends on how it is '
+        'tuned. The PID here is tuned for the lowest RMSE under the ESO-MPC\'s actuation '
+        'budget (translational effort no larger than the ESO-MPC\'s on the tuning runs); '
+        '`docs/pid_tuning.md` shows that without the budget, with gains on the bounds of its '
+        'search, a PID tracks better than the ESO-MPC at several times the effort.',
+        '* W20 sets only the turbulence intensity (sigma_w = 0.1 W20); the mean wind is zero, '
+        'as in the paper.',
+        '* The PID is tuned on W20 = 0 and 5 m/s with seeds 101-102; the study\'s seeds are '
+        'different, and W20 = 10 and 15 m/s are outside its tuning range.',
+        '',
+    ]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / 'study.md'
+    path.write_text('\n'.join(lines))
+    return path
+
+
+def _main_result(group, ctrls, w20s, med, sub) -> list[str]:
+    """Plain statements computed from the medians (no adjectives the numbers do not carry)."""
+    out = [f'**{group["scenario"]}, `{group["form"]}` form, drag {group["drag"]}:**', '']
+    for w in w20s:
+        ranked = sorted((c for c in ctrls if math.isfinite(med.get((c, w), math.nan))),
+                        key=lambda c: med[(c, w)])
+        unstable = [c for c in ctrls
+                    if (~sub[(sub.controller == c) & (sub.w20 == w)].stable).any()]
+        text = ' < '.join(f'{c} {med[(c, w)]:.4f} m' for c in ranked)
+        extra = ''
+        if 'eso_mpc' in ranked and len(ranked) > 1:
+            e = med[('eso_mpc', w)]
+            others = [c for c in ranked if c != 'eso_mpc']
+            extra = '; ' + ', '.join(f'{c} / eso_mpc = {med[(c, w)] / e:.2f}' for c in others)
+        note = (f'; not every run stable for: {", ".join(unstable)}' if unstable else
+                '; every run stable')
+        out.append(f'* W20 = {w:g} m/s, median `rmse_3d_after_5s`: {text}{extra}{note}.')
+    windy = [w for w in w20s if w > 0]
+    if 'eso_mpc' in ctrls and windy and len(ctrls) > 1:
+        best_all = all(min((c for c in ctrls if math.isfinite(med.get((c, w), math.nan))),
+                           key=lambda c: med[(c, w)]) == 'eso_mpc' for w in windy)
+        out.append('')
+        out.append('The ESO-MPC has the lowest median RMSE at every W20 > 0 in this group.'
+                   if best_all else
+                   'The ESO-MPC does not have the lowest median RMSE at every W20 > 0 in this '
+                   'group (see the table above).')
+    out.append('')
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Command line
+# --------------------------------------------------------------------------------------------
+
+def _csv(text: str) -> list[str]:
+    return [t.strip() for t in text.split(',') if t.strip()]
+
+
+def _parse_set(items: Sequence[str]) -> dict[str, Any]:
+    out = {}
+    for item in items or ():
+        if '=' not in item:
+            raise SystemExit(f'--set expects KEY=VALUE, got {item!r}')
+        k, v = item.split('=', 1)
+        out[k.strip()] = yaml.safe_load(v)
+    return out
+
+
+def _parse_define(items: Sequence[str]) -> dict[str, dict[str, Any]]:
+    out = {}
+    for item in items or ():
+        if '=' not in item:
+            raise SystemExit(f'--define expects NAME=JSON, got {item!r}')
+        k, v = item.split('=', 1)
+        try:
+            d = json.loads(v)
+        except ValueError as exc:
+            raise SystemExit(f'--define {k}: not JSON: {exc}') from None
+        if not isinstance(d, dict):
+            raise SystemExit(f'--define {k}: expected a JSON object')
+        out[k.strip()] = d
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog='quad-sweep', description=__doc__.split('\n\n')[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest='command', required=True)
+    r = sub.add_parser('run', help='run a sweep (resumable) into a parquet table')
+    r.add_argument('--seeds', type=int, default=20, help='number of wind seeds (default 20)')
+    r.add_argument('--first-seed', type=int, default=1, help='first seed (default 1)')
+    r.add_argument('--w20', default='0,5,10,15', help='comma-separated W20 values, m/s')
+    r.add_argument('--controllers', default='eso_mpc,mpc_no_eso,pid',
+                   help=f'comma-separated, from {", ".join(CONTROLLERS)} or --define')
+    r.add_argument('--forms', default='paper', help="Dryden forms: 'paper', 'mil'")
+    r.add_argument('--drag', default='off', help="'off' ([0, 0, 0]) and/or 'on' "
+                                                 "([0.1, 0.1, 0.2] N s/m)")
+    r.add_argument('--scenario', default='paper', help='scenario name or YAML path')
+    r.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                   help='parameter override for every case (VALUE as YAML), repeatable')
+    r.add_argument('--define', action='append', default=[], metavar='NAME=JSON',
+                   help='define a controller as a JSON object of overrides, repeatable')
+    r.add_argument('--out', type=Path, default=Path('results/study.parquet'))
+    r.add_argument('--scheduler', default=None, help='address of a running dask scheduler')
+    r.add_argument('--workers', type=int, default=None,
+                   help='LocalCluster worker processes (default: the number of cores)')
+    r.add_argument('--retry-errors', action='store_true',
+                   help="re-run cases recorded with status 'error'")
+    r.add_argument('--quiet', action='store_true')
+    p = sub.add_parser('report', help='write study.md and box plots from a sweep table')
+    p.add_argument('--table', type=Path, default=Path('results/study.parquet'))
+    p.add_argument('--out', type=Path, default=Path('docs'))
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == 'report':
+        path = report(args.table, args.out)
+        print(f'wrote {path}')
+        return 0
+    try:
+        cases = make_cases(range(args.first_seed, args.first_seed + args.seeds),
+                           [float(w) for w in _csv(args.w20)], _csv(args.controllers),
+                           _csv(args.forms), _csv(args.drag), args.scenario,
+                           _parse_set(args.set), _parse_define(args.define))
+    except ValueError as exc:
+        print(f'quad-sweep: {exc}', file=sys.stderr)
+        return 2
+
+    def progress(done, total, row):
+        if not args.quiet:
+            print(f'[{done}/{total}] {row["controller"]} form={row["form"]} drag={row["drag"]} '
+                  f'W20={row["w20"]:g} seed={row["seed"]}: {row["status"]}'
+                  + (f' ({row["failure"]})' if row.get('failure') else ''), flush=True)
+
+    summary = run_sweep(cases, args.out, scheduler=args.scheduler, workers=args.workers,
+                        retry_errors=args.retry_errors, progress=progress)
+    print(f'{summary["cases"]} cases: {summary["skipped"]} already done, {summary["ran"]} run '
+          f'({summary["not_ok"]} not ok) in {summary["wall_time"]:.1f} s -> {summary["table"]}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,189 @@
+"""quad-sweep (quad_bringup.sweep): dask sweep = one-by-one runs, resumption, failures, report.
+
+Every sweep here is short (12 s with the turbulence window [2, 10) s instead of 40 s and
+[10, 25) s) and runs on one LocalCluster of 2 worker processes shared by the module.
+"""
+import json
+import logging
+
+import pandas as pd
+import pytest
+
+from quad_bringup import loop, scenario, sweep
+from quad_bringup.metrics import compute_metrics, flatten
+
+SHORT = {'duration': 12.0, 'wind_start': 2.0, 'wind_end': 10.0}
+#: Metrics compared for exact equality (bit for bit: same cores, same floats).
+EXACT = ('rmse_3d', 'rmse_3d_after_5s', 'rmse_3d_wind', 'rmse_3d_calm', 'max_error_wind',
+         'rmse_axis.x', 'rmse_axis.y', 'rmse_axis.z', 'attitude_rmse.phi', 'max_tilt',
+         'control_effort', 'observer_rmse.z', 'max_rotor_speed', 'steps')
+
+
+@pytest.fixture(scope='module')
+def client():
+    from dask.distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def small_cases():
+    """2 seeds x 2 intensities x 2 controllers."""
+    return sweep.make_cases(seeds=(1, 2), w20s=(0.0, 10.0), controllers=('eso_mpc', 'pid'),
+                            overrides=SHORT)
+
+
+@pytest.fixture(scope='module')
+def small_table(client, tmp_path_factory):
+    out = tmp_path_factory.mktemp('sweep') / 'small.parquet'
+    summary = sweep.run_sweep(small_cases(), out, client=client)
+    return out, summary
+
+
+def direct_overrides(controller, w20, seed):
+    """The case's overrides written out independently of sweep.Case."""
+    ctrl = {'eso_mpc': {},
+            'pid': {'position_controller': 'pid', 'attitude_controller': 'pid',
+                    'eso_enabled': False}}[controller]
+    return {**SHORT, **ctrl, 'dryden_form': 'paper', 'drag_coefficients': [0.0, 0.0, 0.0],
+            'w20': w20, 'seed': seed}
+
+
+def test_sweep_equals_one_by_one(small_table):
+    out, summary = small_table
+    assert summary['ran'] == 8 and summary['skipped'] == 0
+    df = pd.read_parquet(out)
+    assert len(df) == 8
+    assert set(df.status) == {'ok'} and df.stable.all()
+    assert not sweep.parts_dir(out).exists()          # merged and cleaned up
+    for controller in ('eso_mpc', 'pid'):
+        for w20 in (0.0, 10.0):
+            for seed in (1, 2):
+                params = scenario.load([scenario.scenario_path('paper')],
+                                       direct_overrides(controller, w20, seed))
+                rec = loop.run(params)
+                m = flatten(compute_metrics(rec, scenario.flat(params)))
+                row = df[(df.controller == controller) & (df.w20 == w20) & (df.seed == seed)]
+                assert len(row) == 1
+                row = row.iloc[0]
+                assert row.parameter_hash == scenario.parameter_hash(params)
+                for k in EXACT:
+                    assert row[k] == m[k], (controller, w20, seed, k, row[k], m[k])
+    # the controllers really differ (the overrides reached the cores)
+    a = df[(df.controller == 'eso_mpc') & (df.w20 == 10.0)].rmse_3d_after_5s.to_numpy()
+    b = df[(df.controller == 'pid') & (df.w20 == 10.0)].rmse_3d_after_5s.to_numpy()
+    assert (a != b).all()
+
+
+def test_interrupted_sweep_resumes_without_redoing(client, tmp_path):
+    out = tmp_path / 'resume.parquet'
+    cases = small_cases()
+
+    # 1. a subset, completed and merged
+    first = sweep.run_sweep(cases[:3], out, client=client)
+    assert first['ran'] == 3
+    before = pd.read_parquet(out)
+
+    # 2. the full set, stopped (as by Ctrl-C) after two more cases: those stay as parts
+    class Stop(Exception):
+        pass
+
+    def stop_after_two(done, total, row):
+        if done == 2:
+            raise Stop
+
+    with pytest.raises(Stop):
+        sweep.run_sweep(cases, out, client=client, progress=stop_after_two)
+    assert len(list(sweep.parts_dir(out).glob('*.json'))) == 2
+    assert len(pd.read_parquet(out)) == 3               # the table itself is untouched
+
+    # 3. re-run: only the remaining 3 cases are computed
+    third = sweep.run_sweep(cases, out, client=client)
+    assert third['skipped'] == 5 and third['ran'] == 3
+    df = pd.read_parquet(out)
+    assert len(df) == 8 and df.stable.all()
+    assert not sweep.parts_dir(out).exists()
+    # the first three rows are the original ones (same run id, same finish time)
+    keys = [sweep.key_of(r) for r in before.to_dict('records')]
+    for r in df.to_dict('records'):
+        if sweep.key_of(r) in keys:
+            old = before[[sweep.key_of(o) == sweep.key_of(r)
+                          for o in before.to_dict('records')]].iloc[0]
+            assert r['run_id'] == first['run_id'] == old.run_id
+            assert r['finished_at'] == old.finished_at
+            assert r['rmse_3d_after_5s'] == old.rmse_3d_after_5s
+    assert (df.run_id == first['run_id']).sum() == 3
+    assert (df.run_id == third['run_id']).sum() == 3
+    assert df.run_id.nunique() == 3
+
+    # 4. nothing left to do
+    assert sweep.run_sweep(cases, out, client=client)['ran'] == 0
+
+
+def test_failing_cases_are_recorded_and_the_sweep_goes_on(client, tmp_path):
+    out = tmp_path / 'fail.parquet'
+    defs = {'pid_unstable': {**sweep.CONTROLLERS['pid'], 'pid_gains_attitude': [1e5, 0, 0]}}
+    cases = sweep.make_cases(seeds=(1,), w20s=(5.0, 1000.0),
+                             controllers=('eso_mpc', 'pid_unstable'), overrides=SHORT,
+                             definitions=defs)
+    # Table 2's attitude weight over the full 40 s: the cascade oscillates with a growing
+    # amplitude until the tilt limit (README), which the plant survives: 'unstable'
+    cases += sweep.make_cases(seeds=(1,), w20s=(10.0,), controllers=('table2_r',),
+                              definitions={'table2_r': {'r_attitude': [0.01, 0.01, 0.01]}})
+    summary = sweep.run_sweep(cases, out, client=client)
+    assert summary['ran'] == 5 and summary['not_ok'] == 4
+    df = pd.read_parquet(out)
+    by = {(r['controller'], r['w20']): r for r in df.to_dict('records')}
+    assert by[('eso_mpc', 5.0)]['status'] == 'ok'
+    for c in ('eso_mpc', 'pid_unstable'):
+        bad = by[(c, 1000.0)]
+        assert bad['status'] == 'error' and not bad['stable']
+        assert "invalid parameter 'w20'" in bad['failure']
+    div = by[('pid_unstable', 5.0)]
+    assert div['status'] == 'diverged' and not div['stable']
+    assert div['failure'].startswith('step ')          # the plant's message: step, time, cause
+    t2 = by[('table2_r', 10.0)]
+    assert t2['status'] == 'unstable' and t2['rmse_3d_last_5s'] >= sweep.STABLE_BOUND
+    assert json.loads(t2['overrides']) == {'r_attitude': [0.01, 0.01, 0.01]}
+    # recorded failures are results: a re-run skips them, --retry-errors re-runs the errors
+    assert sweep.run_sweep(cases, out, client=client)['ran'] == 0
+    again = sweep.run_sweep(cases, out, client=client, retry_errors=True)
+    assert again['ran'] == 2
+    assert len(pd.read_parquet(out)) == 5
+
+
+def test_report(small_table, tmp_path):
+    out, _ = small_table
+    path = sweep.report(out, tmp_path / 'docs')
+    text = path.read_text()
+    assert '## Main result' in text and 'Stable runs' in text
+    assert '| eso_mpc | 2/2 | 2/2 |' in text
+    pngs = sorted((tmp_path / 'docs' / 'study').glob('*.png'))
+    assert [p.name for p in pngs] == ['max_error_wind_paper_paper_drag-off.png',
+                                      'rmse_3d_after_5s_paper_paper_drag-off.png']
+    for p in pngs:
+        assert p.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+        assert f'](study/{p.name})' in text
+
+
+def test_command_line(tmp_path, capsys):
+    out = tmp_path / 'cli.parquet'
+    args = ['run', '--seeds', '1', '--first-seed', '3', '--w20', '5', '--controllers',
+            'mpc_no_eso', '--forms', 'paper,mil', '--drag', 'on', '--workers', '2',
+            '--quiet', '--out', str(out)]
+    for k, v in SHORT.items():
+        args += ['--set', f'{k}={v}']
+    assert sweep.main(args) == 0
+    df = pd.read_parquet(out)
+    assert sorted(df.form) == ['mil', 'paper'] and set(df.drag) == {'on'}
+    assert set(df.seed) == {3} and df.stable.all()
+    params = scenario.load([scenario.scenario_path('paper')],
+                           {**SHORT, 'eso_enabled': False, 'dryden_form': 'mil',
+                            'drag_coefficients': [0.1, 0.1, 0.2], 'w20': 5.0, 'seed': 3})
+    assert scenario.parameter_hash(params) in set(df.parameter_hash)
+    assert sweep.main(['run', '--controllers', 'nope', '--out', str(out)]) == 2
+    assert sweep.main(['report', '--table', str(out), '--out', str(tmp_path / 'docs')]) == 0
+    assert (tmp_path / 'docs' / 'study.md').exists()

@@ -344,6 +344,8 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
                 if name == 'plant' and code == EXIT_DIVERGED:
                     line = group.tail('plant', 1).strip()  # run_node's 'plant: <failure>'
                     failure = line if line.startswith('plant: ') else 'plant: ' + line
+                    if 'recorder' in group.procs:
+                        _finish_recording_at(monitor, executor, group, monitor.sim_time)
                     break
                 group.stop()
                 raise LaunchError(f"node '{name}' died with exit code {code}; its last log "
@@ -362,6 +364,23 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
     if failure:
         rec.meta['failure'] = failure
     return rec
+
+
+def _finish_recording_at(node: Any, executor: Any, group: 'ProcessGroup', t: float,
+                         wait: float = 10.0) -> None:
+    """Tell the recorder process the run ended at ``t`` and wait for it to close its bag."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    client = AsyncParameterClient(node, '/quad/recorder')
+    deadline = time.monotonic() + wait
+    if client.wait_for_services(timeout_sec=wait):
+        future = client.set_parameters([Parameter('stop_after', value=float(t))])
+        while not future.done() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    recorder = group.procs['recorder']
+    while recorder.poll() is None and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
 
 
 def _quote_params(values: dict[str, Any]) -> list[str]:
@@ -421,6 +440,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     out.mkdir(parents=True, exist_ok=True)
     params_file = out / 'parameters.yaml'
+    # with a recorder, the plant starts once the recorder sees every publisher (no step lost)
+    params['plant']['wait_for_recorder'] = bag is not None
     scenario.to_params_file(params, params_file, 'quad')
     mode = 'no-ros' if args.no_ros else ('in-process' if args.in_process else 'processes')
     run_info = {'scenario': name, 'seed': params['wind']['seed'], 'mode': mode,

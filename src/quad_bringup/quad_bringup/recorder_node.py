@@ -34,12 +34,15 @@ from typing import Any, Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.event_handler import SubscriptionEventCallbacks
 
 from quad_common import topics
-from quad_common.lockstep import lockstep_qos
+from std_msgs.msg import Empty
+
+from quad_common.lockstep import lockstep_qos, ready_qos
 from quad_common.node_main import make_executor
 from quad_common.ros_params import InvalidParametersExit, declare_and_validate
 
@@ -166,7 +169,9 @@ class RecorderNode(Node):
 
     def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.params = declare_and_validate(self, 'recorder', mutable=('metadata_json', 'run_json'))
+        self.params = declare_and_validate(self, 'recorder',
+                                           mutable=('metadata_json', 'run_json', 'stop_after'))
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         for key in ('metadata_json', 'run_json'):
             self._json_param(key, self.params[key], fatal=True)
         self._selected = self._select_topics(self.params['topics'])
@@ -186,6 +191,7 @@ class RecorderNode(Node):
         self._stop_ns = (round(self.params['stop_after'] * 1e6) * 1000 - 1000
                          if self.params['stop_after'] > 0 else None)
         self._pending = {self.resolve_topic_name(t.name) for t in self._selected}
+        self._last_ns: dict[str, int] = {}
         self._subs = []
         for topic in self._selected:
             name = self.resolve_topic_name(topic.name)
@@ -197,6 +203,32 @@ class RecorderNode(Node):
                 event_callbacks=events))
         self.get_logger().info(
             f'recording {len(self._subs)} topics to {self.bag_path} ({self.params["storage"]})')
+        # announce once every recorded topic has a discovered publisher (see wait_for_recorder)
+        self._ready_pub = self.create_publisher(Empty, topics.RECORDER_READY.name, ready_qos())
+        self.ready = False
+        self._ready_timer = self.create_timer(0.05, self._check_ready,
+                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _check_ready(self) -> None:
+        if self.ready or self._closed:
+            return
+        names = [self.resolve_topic_name(t.name) for t in self._selected]
+        if all(self.count_publishers(n) > 0 for n in names):
+            self.ready = True
+            self._ready_pub.publish(Empty())
+            self.destroy_timer(self._ready_timer)
+            self.get_logger().info('every recorded topic has a publisher: ready')
+
+    def _on_parameters_set(self, params: list) -> None:
+        for p in params:
+            if p.name == 'stop_after' and p.value > 0:
+                self.set_stop_after(p.value)
+
+    def set_stop_after(self, t: float) -> None:
+        """Finish once every recorded topic reaches ``t`` (e.g. the step a run ended at)."""
+        self._stop_ns = round(t * 1e6) * 1000 - 1000
+        self._pending = {n for n in self._pending
+                         if self._last_ns.get(n, -1) < self._stop_ns}
 
     # ---- set-up helpers ------------------------------------------------------------------
     def _select_topics(self, spec: str) -> list[topics.Topic]:
@@ -263,6 +295,7 @@ class RecorderNode(Node):
                 write(conn, t_ns, raw)
             except BagError:
                 return  # closed: late message during shutdown
+            self._last_ns[name] = t_ns
             if self._stop_ns is not None and t_ns >= self._stop_ns:
                 self._pending.discard(name)
             now = time.time()

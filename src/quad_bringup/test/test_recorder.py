@@ -257,8 +257,10 @@ def test_int_for_float_parameter_is_converted(ros_context, tmp_path):
         p = rec.get_parameter('stop_after')
         assert p.type_ == Parameter.Type.DOUBLE and p.value == 3.0
         d = rec.describe_parameter('stop_after')
-        assert d.read_only and d.floating_point_range[0].from_value == 0.0
+        # stop_after is settable at run time (the launcher moves it to a diverged run's end)
+        assert not d.read_only and d.floating_point_range[0].from_value == 0.0
         assert 'simulated time' in d.description
+        assert rec.describe_parameter('bag_path').read_only
     finally:
         rec.destroy_node()
 

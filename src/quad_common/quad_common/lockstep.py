@@ -28,6 +28,13 @@ def lockstep_qos() -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def ready_qos() -> QoSProfile:
+    """Reliable, transient-local, depth 1: a one-off announcement late joiners still get."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 class LockstepNode(Node):
     """Base class: collects stamped inputs per step and calls ``on_step(k, inputs)``."""
 
@@ -43,6 +50,8 @@ class LockstepNode(Node):
         self._last_wait_log = 0.0
         self.rejected = 0
         self.finished = False
+        #: set while the node waits for something other than its step inputs (logged)
+        self.waiting_for: str | None = None
         self._watchdog = None
 
     def start_watchdog(self, input_timeout: float) -> None:
@@ -108,6 +117,7 @@ class LockstepNode(Node):
         if now - self._last_wait_log < self._input_timeout:
             return
         self._last_wait_log = now
-        missing = ', '.join(self.resolve_topic_name(n) for n in self.missing_inputs())
+        names = [self.waiting_for] if self.waiting_for else self.missing_inputs()
+        missing = ', '.join(self.resolve_topic_name(n) for n in names)
         self.get_logger().warn(f'waiting for {missing} at step {self.expected_step} '
                                f'({now - self._last_progress:.1f} s without progress)')

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import time
 from typing import Any, Callable
 
 import rclpy
@@ -19,6 +20,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from .ros_params import InvalidParametersExit
 
 EXIT_INVALID_PARAMETERS = 2
+#: Seconds a failed node keeps spinning before it exits (see ``run_node``).
+FAILURE_LINGER = 1.0
 EXIT_FAILURE = 3
 
 
@@ -51,6 +54,11 @@ def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = Non
             executor.spin_once(timeout_sec=0.1)
         if getattr(node, 'failure', None) is not None:
             print(f'{name}: {node.failure}', file=sys.stderr)
+            # keep serving reliable (transient-local) data a moment, so subscribers such as
+            # the recorder receive every message published before the failure
+            linger = time.monotonic() + FAILURE_LINGER
+            while rclpy.ok() and time.monotonic() < linger:
+                executor.spin_once(timeout_sec=0.05)
             code = EXIT_FAILURE
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

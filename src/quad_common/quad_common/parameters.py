@@ -162,6 +162,8 @@ PLANT = (
     _l('initial_euler', (0.0, 0.0, 0.0), 'initial roll, pitch, yaw', 'rad', -math.pi, math.pi, 3),
     _f('max_tilt_crash', 1.4, 'tilt beyond which the run is declared diverged', 'rad', 0.1, math.pi),
     _f('crash_speed', 2.0, 'ground-contact speed above which contact is a crash', 'm/s', 0.0, 1e3),
+    _b('wait_for_recorder', False, 'publish step 0 only after the recorder reports on '
+       'recorder_ready that it sees every publisher (the launcher sets it when recording)'),
 )
 
 SIMULATION = (

@@ -59,6 +59,11 @@ ATTITUDE_OBSERVER = Topic('attitude_observer', 'std_msgs/msg/Float64MultiArray',
                           'attitude_controller', (), layouts.ATTITUDE_OBSERVER,
                           'LESO states per angle (angle, rate, disturbance rad/s^2)')
 
+RECORDER_READY = Topic('recorder_ready', 'std_msgs/msg/Empty', 'recorder', ('plant',),
+                       description='once: the recorder has discovered a publisher on every '
+                       'topic it records (the plant starts after it when wait_for_recorder)')
+
+#: Every topic of the graph's data (what the recorder records by default).
 ALL = (CLOCK, ODOMETRY, WIND_WRENCH, ROTOR_SPEEDS, WIND_VELOCITY, REFERENCE, ATTITUDE_SETPOINT,
        POSITION_OBSERVER, CONTROL, ATTITUDE_OBSERVER)
 

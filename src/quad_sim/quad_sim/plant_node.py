@@ -21,10 +21,10 @@ from typing import Any
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Empty, Float64MultiArray
 
 from quad_common import layouts, topics
-from quad_common.lockstep import LockstepNode, lockstep_qos
+from quad_common.lockstep import LockstepNode, lockstep_qos, ready_qos
 from quad_common.messages import (array_bytes, clock_bytes, odometry_bytes, parse_array_raw,
                                   parse_wrench_raw, wrench_bytes)
 from quad_common.node_main import run_node
@@ -57,6 +57,21 @@ class PlantNode(LockstepNode):
         self._wall_start = time.monotonic()
         self._step_times_path = os.environ.get('QUAD_STEP_TIMES') or None
         self._step_times: list[float] | None = [] if self._step_times_path else None
+        if p['wait_for_recorder']:
+            # step 0 waits until the recorder sees every publisher, so no step is missed
+            self._ready_sub = self.create_subscription(Empty, topics.RECORDER_READY.name,
+                                                       self._on_recorder_ready, ready_qos())
+            self.waiting_for = topics.RECORDER_READY.name
+        else:
+            self._publish_state(0)
+
+    def _on_recorder_ready(self, _msg: Empty) -> None:
+        if self.waiting_for is None:
+            return
+        self.waiting_for = None
+        self.get_logger().info('recorder ready: starting')
+        self._wall_start = time.monotonic()
+        self._last_progress = time.monotonic()
         self._publish_state(0)
 
     def _publish_state(self, k: int) -> None:

@@ -37,10 +37,11 @@ def stamp_of_step(k: int, dt: float) -> Time:
 
 def step_of_time(t: float, dt: float) -> int:
     """Step index of a time on the grid; MessageError when off the grid or negative."""
-    if not math.isfinite(t):
-        raise MessageError(f'step time {t} is not finite')
-    k = round(t / dt)
-    if k < 0 or abs(t / dt - k) > GRID_TOLERANCE:
+    q = t / dt
+    if not math.isfinite(q):
+        raise MessageError(f'step time {t} is not a finite step')
+    k = round(q)
+    if k < 0 or abs(q - k) > GRID_TOLERANCE:
         raise MessageError(f'time {t!r} s is not on the {dt:g} s step grid')
     return int(k)
 

@@ -25,6 +25,8 @@ import numpy as np
 from quad_common import records, topics
 from quad_common.layouts import MessageError
 
+from .plain import plain
+
 PARAMETERS_KEY = 'quad_eso_mpc.parameters'
 RUN_KEY = 'quad_eso_mpc.run'
 RECORDER_KEY = 'quad_eso_mpc.recorder'
@@ -128,7 +130,7 @@ class BagWriter:
     def set_custom_data(self, key: str, value: str | Mapping[str, Any]) -> None:
         """Store a custom-data entry (a string; a mapping is stored as JSON)."""
         if not isinstance(value, str):
-            value = json.dumps(_jsonable(value), sort_keys=True)
+            value = json.dumps(plain(value), sort_keys=True)
         with self._lock:
             self._check_open()
             self._writer.set_custom_data(key, value)
@@ -157,19 +159,6 @@ class BagWriter:
                 self.close()
         except Exception:
             pass
-
-
-def _jsonable(value: Any) -> Any:
-    """Plain-JSON version of parameter-like data (tuples -> lists, numpy -> Python)."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return [_jsonable(v) for v in value.tolist()]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
 
 
 # --------------------------------------------------------------------------------------------

@@ -10,7 +10,6 @@ outside the run) is ``None`` (JSON has no NaN).
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from pathlib import Path
@@ -22,6 +21,8 @@ from quad_common import parameters as qparams
 from quad_common.records import RunRecord
 from quad_common.rotations import (euler_from_quaternion, rotation_matrix_from_quaternion,
                                    tilt_from_quaternion, wrap_angle)
+
+from .plain import canonical_hash, plain
 
 #: The keys SPEC section 9 requires, in the order the tables show them.
 SPEC_KEYS = ('rmse_3d', 'rmse_3d_after_5s', 'rmse_3d_wind', 'rmse_3d_calm', 'max_error_wind',
@@ -51,26 +52,8 @@ _US = 1e6  # stamp resolution for matching: 1 microsecond
 
 
 def parameter_hash(params: Mapping[str, Any]) -> str:
-    """First 16 hex digits of the sha256 of the canonical JSON of ``params``.
-
-    Canonical: keys sorted, no whitespace, tuples as lists, numpy scalars as Python numbers,
-    floats in Python's shortest repr (so equal dicts hash equally on every platform).
-    """
-    text = json.dumps(_plain(params), sort_keys=True, separators=(',', ':'), allow_nan=False,
-                      ensure_ascii=True)
-    return hashlib.sha256(text.encode('ascii')).hexdigest()[:16]
-
-
-def _plain(v: Any) -> Any:
-    if isinstance(v, Mapping):
-        return {str(k): _plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_plain(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _plain(v.tolist())
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
+    """Canonical hash of a parameter dict (``plain.canonical_hash``)."""
+    return canonical_hash(params)
 
 
 def _keys(stamps: np.ndarray) -> np.ndarray:
@@ -355,7 +338,7 @@ def comparison_table(named: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
 
 
 def _json_safe(v: Any) -> Any:
-    v = _plain(v)
+    v = plain(v)
     if isinstance(v, dict):
         return {k: _json_safe(x) for k, x in v.items()}
     if isinstance(v, list):

@@ -7,13 +7,12 @@ same specs the nodes declare, so the no-ROS loop and the graph read identical pa
 """
 from __future__ import annotations
 
-import hashlib
-import json
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import yaml
 
+from quad_bringup.plain import canonical_hash
 from quad_common.parameters import NODE_PARAMETERS, ParameterError, all_specs, node_parameters
 
 #: ``ros2_ws/config`` of this checkout (scenario files live in the workspace, not a package).
@@ -93,11 +92,8 @@ def flat(params: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
 
 
 def parameter_hash(params: Mapping[str, Mapping[str, Any]]) -> str:
-    """Short sha256 of the canonical JSON of all nodes' parameters."""
-    canon = json.dumps({n: {k: (list(v) if isinstance(v, tuple) else v)
-                            for k, v in sorted(params[n].items())} for n in GRAPH_NODES},
-                       sort_keys=True)
-    return hashlib.sha256(canon.encode()).hexdigest()[:16]
+    """Canonical hash of every graph node's parameters (per node: sections may differ)."""
+    return canonical_hash({n: params[n] for n in GRAPH_NODES})
 
 
 def to_params_file(params: Mapping[str, Mapping[str, Any]], path: str | Path,

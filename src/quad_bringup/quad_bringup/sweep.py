@@ -436,6 +436,7 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
     if 'base_overrides' not in df:
         df['base_overrides'] = '{}'
     df['base_overrides'] = df['base_overrides'].fillna('{}')
+    df['stable'] = df['stable'].fillna(False).astype(bool)
     n_total = len(df)
     lines = [
         '# Robustness study: ESO-MPC against baselines in Dryden turbulence',
@@ -521,32 +522,29 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
                       'other / ESO-MPC over seeds where both are stable.', '',
                       '| other controller | W20 (m/s) | ESO-MPC better | median ratio |',
                       '|---|---:|---:|---:|']
-            piv = sub.pivot_table(index=['w20', 'seed'], columns='controller',
-                                  values='rmse_3d_after_5s', aggfunc='first')
-            stab = sub.pivot_table(index=['w20', 'seed'], columns='controller',
-                                   values='stable', aggfunc='first')
+            cell = {(r['controller'], r['w20'], r['seed']): r
+                    for r in sub[['controller', 'w20', 'seed', 'stable',
+                                  'rmse_3d_after_5s']].to_dict('records')}
             for c in ctrls:
                 if c == 'eso_mpc':
                     continue
                 for w in w20s:
-                    if w not in piv.index.get_level_values(0):
-                        continue
-                    a = piv.loc[w]
-                    st = stab.loc[w].astype(bool)
                     wins, both, ratios = 0, 0, []
-                    for seed in a.index:
-                        e_ok = bool(st.loc[seed].get('eso_mpc', False))
-                        o_ok = bool(st.loc[seed].get(c, False))
-                        ev, ov = a.loc[seed].get('eso_mpc'), a.loc[seed].get(c)
+                    for seed in seeds:
+                        e, o = cell.get(('eso_mpc', w, seed)), cell.get((c, w, seed))
+                        if e is None or o is None:
+                            continue
+                        e_ok, o_ok = bool(e['stable']), bool(o['stable'])
                         if not (e_ok or o_ok):
                             continue
                         both += 1
-                        if e_ok and (not o_ok or ev < ov):
+                        if e_ok and (not o_ok or e['rmse_3d_after_5s'] < o['rmse_3d_after_5s']):
                             wins += 1
                         if e_ok and o_ok:
-                            ratios.append(ov / ev)
-                    ratio = float(np.median(ratios)) if ratios else math.nan
-                    lines.append(f'| {c} | {w:g} | {wins}/{both} | {_fmt(ratio, 2)} |')
+                            ratios.append(o['rmse_3d_after_5s'] / e['rmse_3d_after_5s'])
+                    if both:
+                        ratio = float(np.median(ratios)) if ratios else math.nan
+                        lines.append(f'| {c} | {w:g} | {wins}/{both} | {_fmt(ratio, 2)} |')
             lines.append('')
         result_lines += _main_result(group, ctrls, w20s, med, sub)
     lines += ['## Main result', ''] + result_lines + [

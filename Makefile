@@ -16,6 +16,7 @@ help:
 	@echo "make test    all tests (unit, closed loop, graph, colcon, hadolint)"
 	@echo "make test-fast  tests without ROS graphs and slow ones"
 	@echo "make bench   speed benchmark (not a test), writes docs/benchmark.{json,md}"
+	@echo "make study   robustness study (quad-sweep, 240 runs): results/study.parquet, docs/study.md"
 
 $(VENV)/.installed: requirements.txt $(foreach p,$(PACKAGES),$(p)/setup.py)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -42,6 +43,11 @@ lint: setup
 
 bench: setup
 	$(PY) benchmarks/bench.py --out docs
+
+study: setup
+	$(VENV)/bin/quad-sweep run --seeds 20 --w20 0,5,10,15 --controllers eso_mpc,mpc_no_eso,pid \
+		--forms paper --drag off --out results/study.parquet --quiet
+	$(VENV)/bin/quad-sweep report --table results/study.parquet --out docs
 
 clean:
 	rm -rf out ros2_ws/build ros2_ws/install ros2_ws/log

@@ -20,7 +20,7 @@ README = Path(__file__).resolve().parents[1] / 'README.md'
 def topic_table() -> str:
     rows = ['| topic | type | publisher | subscribers | Float64MultiArray layout |',
             '|---|---|---|---|---|']
-    for t in topics.ALL:
+    for t in (*topics.ALL, topics.RECORDER_READY):
         layout = ', '.join(t.layout.fields) if t.layout else ''
         subs = ', '.join(t.subscribers) or 'recorder'
         rows.append(f'| `{topics.resolved(t)}` | `{t.type}` | {t.publisher} | {subs} | '

@@ -292,7 +292,8 @@ def _cluster(scheduler: str | None, workers: int | None):
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=':0',  # a free port (None still binds 8787)
+                           silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
@@ -446,7 +447,8 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
         f'`{table_path}`; total compute {df["case_wall_time"].sum():.0f} s). The paper '
         'scenario (helix, 40 s, turbulence window [10, 25) s, zero mean wind) with the '
         'Dryden intensity W20 varied; each seed is one turbulence realisation, the same for '
-        'every controller, so the controllers are compared on paired runs.',
+        'every controller, so the controllers are compared on paired runs (with W20 = 0 there '
+        'is no turbulence and every seed gives the same run).',
         '',
         'Controllers: `eso_mpc` = the paper\'s ESO-MPC (defaults); `mpc_no_eso` = the same MPC '
         'with `eso_enabled: false`; `pid` = cascaded PID, `position_controller: pid`, '
@@ -498,8 +500,9 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
         # ---- medians and IQR -----------------------------------------------------------------
         lines += ['### Medians and IQR (stable runs)', '',
                   '| controller | W20 (m/s) | stable | rmse_3d_after_5s median (m) | IQR (m) '
-                  '| max_error_wind median (m) | IQR (m) | rmse_3d_wind median (m) |',
-                  '|---|---:|---:|---:|---|---:|---|---:|']
+                  '| max_error_wind median (m) | IQR (m) | rmse_3d_wind median (m) '
+                  '| control_effort median |',
+                  '|---|---:|---:|---:|---|---:|---|---:|---:|']
         med: dict = {}
         for c in ctrls:
             for w in w20s:
@@ -508,11 +511,25 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
                 q = _quantiles(ok['rmse_3d_after_5s'].dropna()) if len(ok) else (math.nan,) * 3
                 qm = _quantiles(ok['max_error_wind'].dropna()) if len(ok) else (math.nan,) * 3
                 qw = _quantiles(ok['rmse_3d_wind'].dropna()) if len(ok) else (math.nan,) * 3
+                qe = _quantiles(ok['control_effort'].dropna()) if len(ok) else (math.nan,) * 3
                 med[(c, w)] = q[1]
+                med[('effort', c, w)] = qe[1]
                 lines.append(f'| {c} | {w:g} | {len(ok)}/{len(s)} | {_fmt(q[1])} | '
                              f'{_fmt(q[0])}-{_fmt(q[2])} | {_fmt(qm[1])} | '
-                             f'{_fmt(qm[0])}-{_fmt(qm[2])} | {_fmt(qw[1])} |')
-        lines.append('')
+                             f'{_fmt(qm[0])}-{_fmt(qm[2])} | {_fmt(qw[1])} | {_fmt(qe[1], 3)} |')
+        lines += ['', '`control_effort` = int ||[U1 - m g, U2, U3, U4]||^2 dt over the run '
+                  '(N^2 s, dominated by the thrust; `quad_bringup.metrics`).', '']
+        bad = sub[~sub.stable]
+        if len(bad):
+            lines += ['### Runs that are not stable', '',
+                      '| controller | W20 (m/s) | seed | status | reason |',
+                      '|---|---:|---:|---|---|']
+            for r in bad.head(40).to_dict('records'):
+                lines.append(f'| {r["controller"]} | {r["w20"]:g} | {r["seed"]} | {r["status"]} '
+                             f'| {str(r.get("failure") or "").replace("|", "/")} |')
+            if len(bad) > 40:
+                lines.append(f'| ... | | | | {len(bad) - 40} more in the table |')
+            lines.append('')
         # ---- paired comparison ---------------------------------------------------------------
         if 'eso_mpc' in ctrls and len(ctrls) > 1:
             lines += ['### Paired comparison with the ESO-MPC', '',
@@ -522,31 +539,13 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
                       'other / ESO-MPC over seeds where both are stable.', '',
                       '| other controller | W20 (m/s) | ESO-MPC better | median ratio |',
                       '|---|---:|---:|---:|']
-            cell = {(r['controller'], r['w20'], r['seed']): r
-                    for r in sub[['controller', 'w20', 'seed', 'stable',
-                                  'rmse_3d_after_5s']].to_dict('records')}
-            for c in ctrls:
-                if c == 'eso_mpc':
-                    continue
-                for w in w20s:
-                    wins, both, ratios = 0, 0, []
-                    for seed in seeds:
-                        e, o = cell.get(('eso_mpc', w, seed)), cell.get((c, w, seed))
-                        if e is None or o is None:
-                            continue
-                        e_ok, o_ok = bool(e['stable']), bool(o['stable'])
-                        if not (e_ok or o_ok):
-                            continue
-                        both += 1
-                        if e_ok and (not o_ok or e['rmse_3d_after_5s'] < o['rmse_3d_after_5s']):
-                            wins += 1
-                        if e_ok and o_ok:
-                            ratios.append(o['rmse_3d_after_5s'] / e['rmse_3d_after_5s'])
-                    if both:
-                        ratio = float(np.median(ratios)) if ratios else math.nan
-                        lines.append(f'| {c} | {w:g} | {wins}/{both} | {_fmt(ratio, 2)} |')
+            paired = _paired(sub, ctrls, w20s, seeds)
+            for (c, w), (wins, both, ratio) in paired.items():
+                lines.append(f'| {c} | {w:g} | {wins}/{both} | {_fmt(ratio, 2)} |')
             lines.append('')
-        result_lines += _main_result(group, ctrls, w20s, med, sub)
+        else:
+            paired = {}
+        result_lines += _main_result(group, ctrls, w20s, med, sub, paired)
     lines += ['## Main result', ''] + result_lines + [
         '',
         '## Caveats', '',
@@ -568,23 +567,77 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
     return path
 
 
-def _main_result(group, ctrls, w20s, med, sub) -> list[str]:
-    """Plain statements computed from the medians (no adjectives the numbers do not carry)."""
-    out = [f'**{group["scenario"]}, `{group["form"]}` form, drag {group["drag"]}:**', '']
+def _paired(sub, ctrls, w20s, seeds) -> dict:
+    """{(other, W20): (ESO-MPC wins, seeds compared, median ratio other / ESO-MPC)}."""
+    import numpy as np
+
+    cell = {(r['controller'], r['w20'], r['seed']): r
+            for r in sub[['controller', 'w20', 'seed', 'stable',
+                          'rmse_3d_after_5s']].to_dict('records')}
+    out = {}
+    for c in ctrls:
+        if c == 'eso_mpc':
+            continue
+        for w in w20s:
+            wins, both, ratios = 0, 0, []
+            for seed in seeds:
+                e, o = cell.get(('eso_mpc', w, seed)), cell.get((c, w, seed))
+                if e is None or o is None:
+                    continue
+                e_ok, o_ok = bool(e['stable']), bool(o['stable'])
+                if not (e_ok or o_ok):
+                    continue
+                both += 1
+                if e_ok and (not o_ok or e['rmse_3d_after_5s'] < o['rmse_3d_after_5s']):
+                    wins += 1
+                if e_ok and o_ok:
+                    ratios.append(o['rmse_3d_after_5s'] / e['rmse_3d_after_5s'])
+            if both:
+                out[(c, w)] = (wins, both, float(np.median(ratios)) if ratios else math.nan)
+    return out
+
+
+def _main_result(group, ctrls, w20s, med, sub, paired) -> list[str]:
+    """Plain statements computed from the table (no adjectives the numbers do not carry)."""
+    out = [f'**{group["scenario"]} scenario, `{group["form"]}` form, drag {group["drag"]}.**']
+    n_stable, n = int(sub.stable.sum()), len(sub)
+    head = []
+    if 'eso_mpc' in ctrls:
+        e = [med[('eso_mpc', w)] for w in w20s if math.isfinite(med.get(('eso_mpc', w), math.nan))]
+        if e:
+            head.append(f'The ESO-MPC\'s median RMSE over [5, 40] s goes from {e[0]:.4f} m at '
+                        f'W20 = {w20s[0]:g} to {e[-1]:.4f} m at W20 = {w20s[-1]:g} m/s.')
+        for c in ctrls:
+            if c == 'eso_mpc':
+                continue
+            stats = [paired[(c, w)] for w in w20s if (c, w) in paired]
+            if not stats:
+                continue
+            wins = sum(s[0] for s in stats)
+            total = sum(s[1] for s in stats)
+            ratios = [s[2] for s in stats if math.isfinite(s[2])]
+            rtext = (f'; `{c}`\'s RMSE is {min(ratios):.1f}-{max(ratios):.1f}x the '
+                     'ESO-MPC\'s (median per-seed ratio per W20)' if ratios else '')
+            eff = [med.get(('effort', c, w), math.nan) / med.get(('effort', 'eso_mpc', w),
+                                                                 math.nan) for w in w20s]
+            if all(math.isfinite(x) for x in eff):
+                rtext += (f', with a median `control_effort` of '
+                          f'{"/".join(f"{x:.2f}" for x in eff)}x the ESO-MPC\'s at W20 = '
+                          f'{"/".join(f"{w:g}" for w in w20s)}')
+            head.append(f'Against `{c}` the ESO-MPC has the lower RMSE in {wins} of {total} '
+                        f'paired runs{rtext}.')
+    head.append(f'{n_stable} of {n} runs are stable' + (
+        '.' if n_stable == n else
+        '; the others are listed under "Runs that are not stable".'))
+    out += ['', ' '.join(head), '']
     for w in w20s:
         ranked = sorted((c for c in ctrls if math.isfinite(med.get((c, w), math.nan))),
                         key=lambda c: med[(c, w)])
         unstable = [c for c in ctrls
                     if (~sub[(sub.controller == c) & (sub.w20 == w)].stable).any()]
         text = ' < '.join(f'{c} {med[(c, w)]:.4f} m' for c in ranked)
-        extra = ''
-        if 'eso_mpc' in ranked and len(ranked) > 1:
-            e = med[('eso_mpc', w)]
-            others = [c for c in ranked if c != 'eso_mpc']
-            extra = '; ' + ', '.join(f'{c} / eso_mpc = {med[(c, w)] / e:.2f}' for c in others)
-        note = (f'; not every run stable for: {", ".join(unstable)}' if unstable else
-                '; every run stable')
-        out.append(f'* W20 = {w:g} m/s, median `rmse_3d_after_5s`: {text}{extra}{note}.')
+        note = (f'; not every run stable for: {", ".join(unstable)}' if unstable else '')
+        out.append(f'* W20 = {w:g} m/s, median `rmse_3d_after_5s`: {text}{note}.')
     windy = [w for w in w20s if w > 0]
     if 'eso_mpc' in ctrls and windy and len(ctrls) > 1:
         best_all = all(min((c for c in ctrls if math.isfinite(med.get((c, w), math.nan))),
@@ -593,7 +646,7 @@ def _main_result(group, ctrls, w20s, med, sub) -> list[str]:
         out.append('The ESO-MPC has the lowest median RMSE at every W20 > 0 in this group.'
                    if best_all else
                    'The ESO-MPC does not have the lowest median RMSE at every W20 > 0 in this '
-                   'group (see the table above).')
+                   'group (see the tables above).')
     out.append('')
     return out
 

@@ -228,8 +228,12 @@ POSITION_CONTROL = (
     _f('max_tilt', 0.6, 'limit on the reference roll and pitch', 'rad', 0.01, 1.5),
     _f('min_thrust', 0.0, 'lower bound on U1 (OSQP variant and clipping)', 'N', 0.0, 1e4),
     _f('max_thrust', 20.0, 'upper bound on U1 (OSQP variant and clipping)', 'N', 0.0, 1e4),
-    _l('pid_gains_z', (12.0, 7.0, 4.0), "baseline 'pid' altitude gains kp, kd, ki", '', 0.0, 1e6, 3),
-    _l('pid_gains_xy', (6.0, 4.5, 1.5), "baseline 'pid' x-y gains kp, kd, ki", '', 0.0, 1e6, 3),
+    # pid_gains_*: tuned by scripts/tune_pid.py (pole placement + grid + Nelder-Mead under the
+    # ESO-MPC's actuation budget, baseline = pid with eso_enabled false); see docs/pid_tuning.md
+    _l('pid_gains_z', (7.54958, 15.2757, 0.947908), "baseline 'pid' altitude gains kp, kd, ki",
+       '', 0.0, 1e6, 3),
+    _l('pid_gains_xy', (0.974559, 1.70992, 0.18514), "baseline 'pid' x-y gains kp, kd, ki", '',
+       0.0, 1e6, 3),
 ) + _OBSERVER
 
 ATTITUDE_CONTROL = (
@@ -246,8 +250,9 @@ ATTITUDE_CONTROL = (
        'Table 2 prints 0.01, which destabilises the cascade)', '', 1e-12, 1e9, 3),
     _f('max_angular_acceleration', 500.0, 'bound on |V| for the OSQP variant', 'rad/s^2',
        0.0, 1e6),
-    _l('pid_gains_attitude', (150.0, 24.0, 0.0), "baseline 'pid' attitude gains kp, kd, ki", '',
-       0.0, 1e6, 3),
+    # tuned by scripts/tune_pid.py, see docs/pid_tuning.md
+    _l('pid_gains_attitude', (861.959, 58.732, 0.0), "baseline 'pid' attitude gains kp, kd, ki",
+       '', 0.0, 1e6, 3),
 ) + _OBSERVER
 
 RECORDER = (

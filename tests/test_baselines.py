@@ -1,0 +1,82 @@
+"""The cascaded-PID baseline (scripts/tune_pid.py, docs/pid_tuning.md) against the ESO-MPC.
+
+The baseline is ``position_controller: pid``, ``attitude_controller: pid``,
+``eso_enabled: false`` (classic PID, no observer compensation), with the tuned default gains.
+All runs are the paper scenario without ROS (``quad_bringup.loop``).
+"""
+import re
+from pathlib import Path
+
+import pytest
+
+from quad_bringup import loop, scenario, sweep
+from quad_bringup.metrics import compute_metrics
+from quad_common.parameters import all_specs
+
+ROOT = Path(__file__).resolve().parents[1]
+PID = {'position_controller': 'pid', 'attitude_controller': 'pid', 'eso_enabled': False}
+#: Wind seeds for the comparison: the README's acceptance seeds, none of them a tuning seed.
+SEEDS = (2, 3, 4, 5, 6)
+_CACHE = {}
+
+
+def run(**overrides):
+    key = tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in overrides.items()))
+    if key not in _CACHE:
+        params = scenario.load([scenario.scenario_path('paper')], overrides)
+        rec = loop.run(params)
+        _CACHE[key] = (params, rec, compute_metrics(rec, scenario.flat(params)))
+    return _CACHE[key]
+
+
+def test_sweep_pid_is_the_classic_baseline():
+    assert sweep.CONTROLLERS['pid'] == PID
+    params, _, _ = run(**PID, w20=0.0)
+    assert params['position_controller']['position_controller'] == 'pid'
+    assert params['attitude_controller']['attitude_controller'] == 'pid'
+    assert params['position_controller']['eso_enabled'] is False
+    assert params['attitude_controller']['eso_enabled'] is False
+
+
+def test_defaults_are_the_documented_tuned_gains():
+    text = (ROOT / 'docs' / 'pid_tuning.md').read_text()
+    specs = all_specs()
+    for name in ('pid_gains_z', 'pid_gains_xy', 'pid_gains_attitude'):
+        m = re.search(rf'\| `{name}` \| `\[([^\]]*)\]` \|', text)
+        assert m, name
+        documented = [float(x) for x in m.group(1).split(',')]
+        assert list(specs[name].default) == documented, name
+
+
+def test_pid_without_wind_is_stable_and_tracks():
+    # Measured with the tuned gains: rmse_3d_after_5s 0.0347 m, largest error after 5 s
+    # 0.048 m, final error 0.02 m (seed irrelevant without wind). The bounds (0.05, 0.08,
+    # 0.05 m) leave about 40 % for numerical drift of the platform, while an unstable or
+    # badly tuned loop is far outside them (the untuned guesses still met them; the Table 2
+    # attitude weight gives about 4 m). No rotor may saturate: the budget that tuned the
+    # gains assumed none.
+    params, rec, m = run(**PID, w20=0.0)
+    assert rec.meta['run']['failure'] is None
+    assert len(rec.stamps['odometry']) == 4001
+    assert m['rmse_3d_after_5s'] < 0.05
+    assert m['max_error_wind'] < 0.08          # the window [10, 25) s, here without wind
+    assert m['final_error'] < 0.05
+    assert m['saturation_steps'] == 0
+    assert m['max_tilt'] < 0.1
+
+
+@pytest.mark.parametrize('seed', SEEDS)
+def test_eso_mpc_beats_pid_in_wind(seed):
+    # Paper wind (W20 = 10 m/s). Measured over seeds 2-6: the ESO-MPC's rmse_3d_after_5s is
+    # 0.016-0.032 m and the PID's 2.1-4.0x larger; the maximum error in the window is
+    # smaller for the ESO-MPC too. The assertion is the plain ordering, per seed (the same
+    # turbulence for both), with a 1.5x margin on the RMSE.
+    _, rec_e, e = run(w20=10.0, seed=seed)
+    _, rec_p, p = run(**PID, w20=10.0, seed=seed)
+    assert rec_e.meta['run']['failure'] is None and rec_p.meta['run']['failure'] is None
+    print(f"seed {seed}: rmse [5,40] ESO-MPC {e['rmse_3d_after_5s']:.4f} m, PID "
+          f"{p['rmse_3d_after_5s']:.4f} m; max in wind {e['max_error_wind']:.4f} / "
+          f"{p['max_error_wind']:.4f} m")
+    assert 1.5 * e['rmse_3d_after_5s'] < p['rmse_3d_after_5s']
+    assert e['rmse_3d_wind'] < p['rmse_3d_wind']
+    assert e['max_error_wind'] < p['max_error_wind']

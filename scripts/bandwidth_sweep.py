@@ -26,27 +26,12 @@ SEEDS = (1, 2, 3, 4, 5)
 DEFAULT = (20.0, 40.0)
 ROOT = Path(__file__).resolve().parents[1]
 
-try:  # the project's metrics module, once it exists (SPEC section 9 keys)
-    from quad_bringup.metrics import compute_metrics  # type: ignore
-except ImportError:  # pragma: no cover - depends on the checkout
-    compute_metrics = None
-
-
-def local_metrics(params, rec) -> dict:
-    """RMSE 3-D after 5 s and in the wind window [start, end), max error in the window."""
-    t = rec.stamps['odometry']
-    err = np.linalg.norm(rec.data['odometry'][:, 0:3] - rec.data['reference'][:, 0:3], axis=1)
-    w = params['wind']
-    window = (t >= w['wind_start']) & (t < w['wind_end'])
-    return {'rmse_3d_after_5s': math.sqrt(np.mean(err[t >= 5.0] ** 2)),
-            'rmse_3d_wind': math.sqrt(np.mean(err[window] ** 2)) if window.any() else math.nan,
-            'max_error_wind': float(err[window].max()) if window.any() else math.nan}
+from quad_bringup.metrics import compute_metrics
 
 
 def metrics(params, rec) -> dict:
-    if compute_metrics is not None:
-        return dict(compute_metrics(rec, scenario.flat(params)))
-    return local_metrics(params, rec)
+    """SPEC section 9 metrics of one run (the project's metrics code)."""
+    return dict(compute_metrics(rec, scenario.flat(params)))
 
 
 def one(job):
@@ -100,8 +85,7 @@ def main() -> None:
         '',
         'Metrics: `rmse_3d_after_5s` = 3-D position RMSE over [5, 40] s; `max_error_wind` = '
         'largest 3-D error inside the wind window; means over the seeds that did not fail. '
-        + ('Computed by `quad_bringup.metrics.compute_metrics`.' if compute_metrics is not None
-           else 'Computed locally (no `quad_bringup.metrics` in this checkout).'),
+        'Computed by `quad_bringup.metrics.compute_metrics`.',
         '',
         '| position w0 (rad/s) | attitude w0 (rad/s) | failures | rmse_3d_after_5s mean (m) '
         '| max_error_wind mean (m) | max_error_wind max (m) |',

@@ -423,8 +423,6 @@ def _box_plot(sub, controllers, w20s, metric, path: Path, title: str) -> None:
 
 def report(table_path: str | Path, out_dir: str | Path) -> Path:
     """Write ``<out_dir>/study.md`` and ``<out_dir>/study/*.png`` from a sweep table."""
-    import numpy as np
-
     df = load_table(table_path)
     out_dir = Path(out_dir)
     fig_dir = out_dir / 'study'

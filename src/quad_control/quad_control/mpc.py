@@ -129,7 +129,6 @@ class ConstrainedMPC:
     def __init__(self, mpc: LinearMPC, eps: float = 1e-7) -> None:
         self.mpc = mpc
         size = mpc.nu * mpc.m
-        self._triu = np.triu_indices(size)
         pattern = sparse.csc_matrix(np.triu(np.ones((size, size))))
         # csc data order of an upper-triangular dense pattern: column by column
         rows, cols = pattern.nonzero()

@@ -22,7 +22,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from quad_common import layouts
 from quad_common.layouts import MessageError
 from quad_common.measurement import Measurement, measure
-from quad_common.messages import parse_array, parse_odometry, parse_wrench
+from quad_common.messages import odometry_msg, parse_array, parse_odometry, parse_wrench
 from quad_common.parameters import ParameterError, ParamSpec, all_specs
 
 SETTINGS = settings(max_examples=300, deadline=None,
@@ -145,14 +145,7 @@ def odometry_rows(draw):
 
 
 def _odometry(row, stamp: Time) -> Odometry:
-    msg = Odometry()
-    msg.header.stamp = stamp
-    pose, twist = msg.pose.pose, msg.twist.twist
-    (pose.position.x, pose.position.y, pose.position.z,
-     pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w,
-     twist.linear.x, twist.linear.y, twist.linear.z,
-     twist.angular.x, twist.angular.y, twist.angular.z) = (float(v) for v in row)
-    return msg
+    return odometry_msg(tuple(float(v) for v in row), stamp)
 
 
 def _check_measurement(meas: Measurement) -> None:

@@ -144,9 +144,8 @@ HOLD = 100
 
 
 def _stamp(k: int):
-    from builtin_interfaces.msg import Time
-    ns = int(round(k * DT * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    from quad_common.messages import stamp_of_step
+    return stamp_of_step(k, DT)
 
 
 def _array(labels, data):
@@ -158,26 +157,13 @@ def _array(labels, data):
 
 
 def _wrench(k: int, row):
-    from geometry_msgs.msg import WrenchStamped
-    msg = WrenchStamped()
-    msg.header.stamp = _stamp(k)
-    msg.header.frame_id = 'base_link'
-    f, t = msg.wrench.force, msg.wrench.torque
-    f.x, f.y, f.z, t.x, t.y, t.z = (float(v) for v in row)
-    return msg
+    from quad_common.messages import wrench_msg
+    return wrench_msg(tuple(float(v) for v in row), _stamp(k))
 
 
 def _odometry(k: int, row):
-    from nav_msgs.msg import Odometry
-    msg = Odometry()
-    msg.header.stamp = _stamp(k)
-    msg.header.frame_id, msg.child_frame_id = 'world', 'base_link'
-    pose, twist = msg.pose.pose, msg.twist.twist
-    (pose.position.x, pose.position.y, pose.position.z,
-     pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w,
-     twist.linear.x, twist.linear.y, twist.linear.z,
-     twist.angular.x, twist.angular.y, twist.angular.z) = (float(v) for v in row)
-    return msg
+    from quad_common.messages import odometry_msg
+    return odometry_msg(tuple(float(v) for v in row), _stamp(k))
 
 
 def _filtering_collector(last_step: int, context):

@@ -13,11 +13,11 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from quad_common.measurement import measure
-from quad_common.records import RecordBuilder, RunRecord
+from quad_common.records import RecordBuilder, RunRecord, control_row
 from quad_control.attitude import AttitudeConfig, AttitudeController
 from quad_control.position import PositionConfig, PositionController
 from quad_control.reference import Reference, ReferenceConfig
-from quad_sim.plant import Plant, PlantConfig, StepReport, step_count
+from quad_sim.plant import Plant, PlantConfig, step_count
 from quad_wind.dryden import DrydenConfig, DrydenWind
 
 
@@ -38,17 +38,6 @@ class Cores:
                    Reference(ReferenceConfig.from_params(params['reference'])),
                    PositionController(PositionConfig.from_params(params['position_controller'])),
                    AttitudeController(AttitudeConfig.from_params(params['attitude_controller'])))
-
-
-def report_rows(report: StepReport) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """The wind-wrench and rotor-speed rows the plant publishes for a step."""
-    return ((*report.wind_force_body, *report.wind_torque),
-            (*report.rotor_speeds, 1.0 if report.saturated else 0.0))
-
-
-def control_row(control) -> tuple[float, ...]:
-    """The control wrench row: force (0, 0, U1), torque (U2, U3, U4)."""
-    return (0.0, 0.0, control[0], control[1], control[2], control[3])
 
 
 def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None = None
@@ -72,7 +61,6 @@ def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None 
         setpoint, pos_obs = pos_step(meas, ref)
         control, att_obs = att_step(meas, setpoint)
         report = plant.step(control, wind_world) if k < n else plant.apply(control, wind_world)
-        wrench, rotors = report_rows(report)
         add('odometry', t, odom)
         add('wind_velocity', t, (*wind_world, *uvw))
         add('reference', t, ref)
@@ -80,8 +68,8 @@ def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None 
         add('position_observer', t, pos_obs)
         add('control', t, control_row(control))
         add('attitude_observer', t, att_obs)
-        add('wind_wrench', t, wrench)
-        add('rotor_speeds', t, rotors)
+        add('wind_wrench', t, report.wrench_row())
+        add('rotor_speeds', t, report.rotor_row())
         if plant.failure is not None:
             failure = f'step {k + 1} (t = {(k + 1) * dt:.2f} s): {plant.failure}'
             break

@@ -32,6 +32,16 @@ RECORD_FIELDS: dict[str, tuple[str, ...]] = {
 }
 
 
+def control_row(control: Sequence[float]) -> tuple[float, ...]:
+    """The control wrench of [U1, U2, U3, U4]: force (0, 0, U1), torque (U2, U3, U4)."""
+    return (0.0, 0.0, control[0], control[1], control[2], control[3])
+
+
+def control_inputs(row: Sequence[float]) -> tuple[float, float, float, float]:
+    """[U1, U2, U3, U4] of a control wrench row (inverse of ``control_row``)."""
+    return (row[2], row[3], row[4], row[5])
+
+
 def stamp_seconds(stamp: Any) -> float:
     """A builtin_interfaces/Time (rclpy or rosbags) as float seconds."""
     return stamp.sec + stamp.nanosec * 1e-9

@@ -16,6 +16,7 @@ from quad_common import layouts, topics
 from quad_common.lockstep import LockstepNode, lockstep_qos
 from quad_common.messages import array_bytes, parse_array_raw, wrench_bytes
 from quad_common.node_main import run_node
+from quad_common.records import control_row
 from quad_common.ros_params import declare_and_validate
 
 from .attitude import AttitudeConfig, AttitudeController
@@ -44,7 +45,7 @@ class AttitudeNode(LockstepNode):
         t = k * self.dt
         control, observer = self.controller.step(inputs[topics.ODOMETRY.name],
                                                  inputs[topics.ATTITUDE_SETPOINT.name])
-        self._control_pub.publish(wrench_bytes((0.0, 0.0, *control), k, self.dt))
+        self._control_pub.publish(wrench_bytes(control_row(control), k, self.dt))
         self._observer_pub.publish(array_bytes(layouts.ATTITUDE_OBSERVER, t, observer))
 
 

@@ -58,6 +58,14 @@ class StepReport:
     wind_force_body: tuple[float, float, float]   # wind + drag force in base_link, N
     wind_torque: tuple[float, float, float]       # wind torque in base_link, N m
 
+    def wrench_row(self) -> tuple[float, ...]:
+        """The published wind wrench: force then torque, base_link."""
+        return (*self.wind_force_body, *self.wind_torque)
+
+    def rotor_row(self) -> tuple[float, ...]:
+        """The published rotor speeds and the saturation flag (1.0 when saturated)."""
+        return (*self.rotor_speeds, 1.0 if self.saturated else 0.0)
+
 
 def quaternion_from_euler(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
     """(w, x, y, z) of R = Rz(yaw) Ry(pitch) Rx(roll) (SPEC section 1, eq 1)."""

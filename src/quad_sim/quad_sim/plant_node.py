@@ -28,6 +28,7 @@ from quad_common.lockstep import LockstepNode, lockstep_qos, ready_qos
 from quad_common.messages import (array_bytes, clock_bytes, odometry_bytes, parse_array_raw,
                                   parse_wrench_raw, wrench_bytes)
 from quad_common.node_main import run_node
+from quad_common.records import control_inputs
 from quad_common.ros_params import declare_and_validate
 
 from .plant import Plant, PlantConfig, step_count
@@ -81,17 +82,13 @@ class PlantNode(LockstepNode):
         self._odom_pub.publish(odometry_bytes(self.plant.odometry_row(), k, self.dt))
 
     def on_step(self, k: int, inputs: dict[str, Any]) -> None:
-        control_row = inputs[topics.CONTROL.name]
-        control = (control_row[2], control_row[3], control_row[4], control_row[5])
+        control = control_inputs(inputs[topics.CONTROL.name])
         wind = inputs[topics.WIND_VELOCITY.name][:3]
         final = k >= self.last_step
         report = self.plant.apply(control, wind) if final else self.plant.step(control, wind)
         t = k * self.dt
-        self._wrench_pub.publish(wrench_bytes((*report.wind_force_body, *report.wind_torque),
-                                              k, self.dt))
-        self._rotor_pub.publish(array_bytes(layouts.ROTOR_SPEEDS, t,
-                                            (*report.rotor_speeds,
-                                             1.0 if report.saturated else 0.0)))
+        self._wrench_pub.publish(wrench_bytes(report.wrench_row(), k, self.dt))
+        self._rotor_pub.publish(array_bytes(layouts.ROTOR_SPEEDS, t, report.rotor_row()))
         if self.plant.failure is not None:
             self.failure = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * self.dt:.2f} s): '
                             f'{self.plant.failure}')

@@ -69,9 +69,17 @@ class RecordBuilder:
         return len(self._stamps[topic])
 
     def build(self, meta: dict[str, Any] | None = None) -> RunRecord:
+        """The record; the builder's buffers become its arrays without a copy (so the rows
+        are held once, not twice, at the peak) and the builder starts empty again.
+
+        An appender taken before ``build`` is bound to the handed-over buffers and raises
+        ``BufferError`` if used after it (numpy holds them).
+        """
         rec = RunRecord(meta=dict(meta or {}))
         for topic, fields in self.fields.items():
-            rec.stamps[topic] = np.frombuffer(self._stamps[topic], dtype=float).copy()
-            rec.data[topic] = np.frombuffer(self._rows[topic], dtype=float).copy().reshape(
+            rec.stamps[topic] = np.frombuffer(self._stamps[topic], dtype=float)
+            rec.data[topic] = np.frombuffer(self._rows[topic], dtype=float).reshape(
                 -1, len(fields))
+        self._stamps = {t: array('d') for t in self.fields}
+        self._rows = {t: array('d') for t in self.fields}
         return rec

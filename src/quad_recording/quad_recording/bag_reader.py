@@ -72,7 +72,7 @@ def _storage_files(path: Path) -> list[Path]:
 def _open_mcap(path: Path) -> _Source:
     """A complete MCAP file, through the ``mcap`` library."""
     from mcap.exceptions import McapError
-    from mcap.reader import make_reader
+    from mcap.reader import NonSeekingReader, make_reader
 
     handle = path.open('rb')
     try:
@@ -100,11 +100,16 @@ def _open_mcap(path: Path) -> _Source:
         counts[topic] = counts.get(topic, 0) + n
 
     def messages(wanted: set[str]) -> Iterator[tuple[str, int, bytes]]:
+        # A stream over the file in write order, one chunk in memory at a time.  (The seeking
+        # reader with log_time_order=False reads and splits every chunk before it yields the
+        # first message, so it holds the whole bag: 6 KB per step of the paper scenario.)
         try:
-            for _schema, channel, msg in reader.iter_messages(topics=sorted(wanted),
+            handle.seek(0)
+            stream = NonSeekingReader(handle)
+            for _schema, channel, msg in stream.iter_messages(topics=wanted,
                                                               log_time_order=False):
                 yield channel.topic, msg.log_time, msg.data
-        except (McapError, ValueError, EOFError) as err:
+        except (McapError, ValueError, EOFError, OSError) as err:
             raise BagError(f'corrupt bag: {path}: {err}') from None
 
     return _Source({t: ty for t, ty in chans.values()}, counts, custom, 'mcap', False, messages,

@@ -472,12 +472,29 @@ def _os_reason(exc: OSError, path: Path | None = None) -> str:
 
 
 
+#: Bytes handed to the compressor at a time when record.npz is written.
+NPZ_PIECE = 1 << 20
+
+
 def save_record(rec: RunRecord, path: Path | BinaryIO) -> None:
-    arrays = {}
-    for topic, data in rec.data.items():
-        arrays[f'{topic}.stamps'] = rec.stamps[topic]
-        arrays[f'{topic}.data'] = data
-    np.savez_compressed(path, **arrays)
+    """record.npz: what ``np.savez_compressed`` writes (one ``.npy`` member per topic's stamps
+    and data, deflated, zip64), each array streamed in ``NPZ_PIECE`` pieces of its own buffer.
+    (``savez`` copies a whole array with ``tobytes`` and holds its compressed form too: 14 MB
+    at the peak for a 400 s run, 0.35 KB per step.)"""
+    import zipfile
+
+    from numpy.lib import format as npy_format
+    with zipfile.ZipFile(path, mode='w', compression=zipfile.ZIP_DEFLATED,
+                         allowZip64=True) as zf:
+        for topic, data in rec.data.items():
+            for name, array in ((f'{topic}.stamps', rec.stamps[topic]), (f'{topic}.data', data)):
+                array = np.ascontiguousarray(array)
+                with zf.open(name + '.npy', 'w', force_zip64=True) as member:
+                    npy_format.write_array_header_1_0(
+                        member, npy_format.header_data_from_array_1_0(array))
+                    raw = memoryview(array).cast('B')
+                    for i in range(0, len(raw), NPZ_PIECE):
+                        member.write(raw[i:i + NPZ_PIECE])
 
 
 def load_record(path: Path) -> RunRecord:

@@ -70,14 +70,22 @@ class RecordBuilder:
 
     def build(self, meta: dict[str, Any] | None = None) -> RunRecord:
         """The record; the builder's buffers become its arrays without a copy (so the rows
-        are held once, not twice, at the peak) and the builder starts empty again.
+        are held once, not twice, at the peak) and the builder starts empty again.  Stamps are
+        read-only, and topics with equal stamps (every topic of a complete run) share one
+        array: 8 bytes per step instead of 80.
 
         An appender taken before ``build`` is bound to the handed-over buffers and raises
         ``BufferError`` if used after it (numpy holds them).
         """
         rec = RunRecord(meta=dict(meta or {}))
+        distinct: list[np.ndarray] = []
         for topic, fields in self.fields.items():
-            rec.stamps[topic] = np.frombuffer(self._stamps[topic], dtype=float)
+            stamps = np.frombuffer(self._stamps[topic], dtype=float)
+            same = next((s for s in distinct if np.array_equal(s, stamps)), None)
+            if same is None:
+                stamps.flags.writeable = False
+                distinct.append(stamps)
+            rec.stamps[topic] = stamps if same is None else same
             rec.data[topic] = np.frombuffer(self._rows[topic], dtype=float).reshape(
                 -1, len(fields))
         self._stamps = {t: array('d') for t in self.fields}

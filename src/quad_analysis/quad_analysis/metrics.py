@@ -41,6 +41,8 @@ USED_PARAMETERS = ('mass', 'gravity', 'inertia_xx', 'inertia_yy', 'inertia_zz', 
                    'wind_end', 'time_step')
 
 _US = 1e6  # stamp resolution for matching: 1 microsecond
+#: Rows per block where a metric builds per-step temporaries (rotation matrices).
+BLOCK_ROWS = 4096
 
 
 def _keys(stamps: np.ndarray) -> np.ndarray:
@@ -109,11 +111,18 @@ def true_disturbances(record: RunRecord, params: Mapping[str, Any]):
     wind_wrench and odometry."""
     state = truth_topic(record)
     keys, (iw, io) = align(record, 'wind_wrench', state)
-    f = record.columns('wind_wrench', ('fx', 'fy', 'fz'))[iw]
+    forces = record.columns('wind_wrench', ('fx', 'fy', 'fz'))
+    quaternions = record.columns(state, ('qx', 'qy', 'qz', 'qw'))
+    # in blocks of rows: the rotation matrices and their temporaries of every step at once
+    # took 0.2 KB per step; each block is laid out as the whole was (einsum's summation
+    # follows the layout), so the values are the same bit for bit
+    acc = np.empty((len(keys), 3))
+    for a in range(0, len(keys), BLOCK_ROWS):
+        f = forces[iw[a:a + BLOCK_ROWS]]
+        q = quaternions[io[a:a + BLOCK_ROWS]]
+        rot = rotation_matrix_from_quaternion_xyzw(q[:, 0], q[:, 1], q[:, 2], q[:, 3])
+        acc[a:a + BLOCK_ROWS] = np.einsum('nij,nj->ni', rot, f) / params['mass']
     tq = record.columns('wind_wrench', ('tx', 'ty', 'tz'))[iw]
-    q = record.columns(state, ('qx', 'qy', 'qz', 'qw'))[io]
-    rot = rotation_matrix_from_quaternion_xyzw(q[:, 0], q[:, 1], q[:, 2], q[:, 3])
-    acc = np.einsum('nij,nj->ni', rot, f) / params['mass']
     inertia = np.array([params['inertia_xx'], params['inertia_yy'], params['inertia_zz']])
     return keys, acc, tq / inertia
 

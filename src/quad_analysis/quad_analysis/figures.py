@@ -11,6 +11,7 @@ function, and :func:`animate` for a 3-D GIF.
 """
 from __future__ import annotations
 
+import gc
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -165,14 +166,15 @@ def fig8_attitude(runs: Sequence[Run]) -> Figure:
     """Roll, pitch, yaw against the attitude set-point (paper fig 8)."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     names = (('roll', 'phi'), ('pitch', 'theta'), ('yaw', 'psi'))
+    angles = [_euler(run.record) for run in runs]
     for i, (ax, (field_, sym)) in enumerate(zip(axes, names)):
         _shade(ax, runs[0])
-        for run in runs:
+        for run, euler in zip(runs, angles):
             rec = run.record
             ax.plot(rec.stamps['attitude_setpoint'], rec.column('attitude_setpoint', field_),
                     lw=0.9, linestyle='--',
                     label='set-point' if len(runs) == 1 else f'{run.name} set-point')
-            ax.plot(rec.stamps[truth_topic(rec)], _euler(rec)[:, i], lw=1.0,
+            ax.plot(rec.stamps[truth_topic(rec)], euler[:, i], lw=1.0,
                     label=_label(run, runs, sym))
         ax.set_ylabel(f'{field_} {sym} [rad]')
         _legend(ax)
@@ -266,6 +268,10 @@ def save_figures(records: RunRecord | Sequence[RunRecord] | Sequence[Run], out_d
         path = out / f'{stem}.{fmt}'
         fig.savefig(path, dpi=dpi, format=fmt)
         plt.close(fig)
+        del fig
+        # a figure is a web of reference cycles holding a copy of every plotted line: free it
+        # now, not at some later collection, so the figures' memory does not pile up
+        gc.collect()
         paths.append(path)
     return paths
 

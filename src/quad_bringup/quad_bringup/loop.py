@@ -27,31 +27,37 @@ def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None 
     dt = params[source.name]['time_step']
     n = plant.last_step
     rec = RecordBuilder()
-    record = {t.key: rec.appender(t.key) for t in topics.STEP_TOPICS}
-    # per node: (step, [(input key, view)], output keys) in step order
-    Views = list[tuple[str, Callable[[Any], Any] | None]]
-    order: list[tuple[Callable, Views]] = []
-    for spec in graph.STEP_ORDER:
-        order.append((cores[spec.name].step, [(t.key, input_view(t.type)) for t in spec.inputs]))
+    # The call plan, made once: per node in step order its step and (input key, view) pairs;
+    # per step topic the record's two appends.
+    plan: list[tuple[Callable, tuple[tuple[str, Callable[[Any], Any] | None], ...]]] = [
+        (cores[spec.name].step, tuple((t.key, input_view(t.type)) for t in spec.inputs))
+        for spec in graph.STEP_ORDER]
+    sinks = [(t.key, *rec.sinks(t.key)) for t in topics.STEP_TOPICS]
+    lead = plant.lead
     failure = None
     start = time.perf_counter()
     for k in range(n + 1):
         t = k * dt
-        values: dict[str, Any] = dict(plant.lead(k))
-        views: dict[str, Any] = {}
-        for step, inputs in order:
+        values: dict[str, Any] = dict(lead(k))
+        # one view per value and step, shared by its consumers: the same function of the same
+        # floats, as each node computes it from the bytes (the identity sensor's odometry is
+        # its ground truth, the very row)
+        viewed: dict[tuple[int, Any], Any] = {}
+        for step, inputs in plan:
             given = {}
             for key, view in inputs:
-                if view is None:
-                    given[key] = values[key]
-                else:  # one view per topic and step, shared by its consumers
-                    seen = views.get(key)
+                value = values[key]
+                if view is not None:
+                    memo = (id(value), view)
+                    seen = viewed.get(memo)
                     if seen is None:
-                        seen = views[key] = view(values[key])
-                    given[key] = seen
+                        seen = viewed[memo] = view(value)
+                    value = seen
+                given[key] = value
             values.update(step(k, given))
-        for key, add in record.items():
-            add(t, values[key])
+        for key, stamp, row in sinks:
+            stamp(t)
+            row(values[key])
         if plant.failure is not None:
             failure = plant.failure
             break

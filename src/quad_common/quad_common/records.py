@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from array import array
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -61,6 +61,12 @@ class RecordBuilder:
             rows(row)
         return add
 
+    def sinks(self, topic: str) -> tuple[Callable[[float], None],
+                                         Callable[[Iterable[float]], None]]:
+        """``(append_stamp, extend_rows)`` of one topic, for loops that call them directly
+        (one row per stamp)."""
+        return self._stamps[topic].append, self._rows[topic].extend
+
     def add(self, topic: str, t: float, row: Sequence[float]) -> None:
         self._stamps[topic].append(t)
         self._rows[topic].extend(row)
@@ -72,7 +78,8 @@ class RecordBuilder:
         """The record; the builder's buffers become its arrays without a copy (so the rows
         are held once, not twice, at the peak) and the builder starts empty again.  Stamps are
         read-only, and topics with equal stamps (every topic of a complete run) share one
-        array: 8 bytes per step instead of 80.
+        array: 8 bytes per step instead of 80.  A topic whose rows equal another's (the
+        odometry of the identity sensor is the ground truth) shares that array too, read-only.
 
         An appender taken before ``build`` is bound to the handed-over buffers and raises
         ``BufferError`` if used after it (numpy holds them).
@@ -86,8 +93,12 @@ class RecordBuilder:
                 stamps.flags.writeable = False
                 distinct.append(stamps)
             rec.stamps[topic] = stamps if same is None else same
-            rec.data[topic] = np.frombuffer(self._rows[topic], dtype=float).reshape(
-                -1, len(fields))
+            rows = np.frombuffer(self._rows[topic], dtype=float).reshape(-1, len(fields))
+            twin = next((d for d in rec.data.values() if np.array_equal(d, rows)), None)
+            if twin is not None:   # e.g. the odometry of the identity sensor: the truth
+                twin.flags.writeable = False
+                rows = twin
+            rec.data[topic] = rows
         self._stamps = {t: array('d') for t in self.fields}
         self._rows = {t: array('d') for t in self.fields}
         return rec

@@ -17,7 +17,8 @@ help:
 	@echo "make test-fast  tests without ROS graphs and slow ones"
 	@echo "make bench   speed and memory benchmark against the messaging floor (not a test),"
 	@echo "             writes docs/benchmark.{json,md} (BENCH_OLD=DIR: compare with a checkout)"
-	@echo "make study   robustness study (quad-sweep, 240 runs): results/study.parquet, docs/study.md"
+	@echo "make study   study of 5 controllers under noise and drag (quad-sweep, 2400 runs, resumable):"
+	@echo "             results/study.parquet, docs/study.md, docs/figures/study_*.png"
 
 $(VENV)/.installed: requirements.txt $(foreach p,$(PACKAGES),$(p)/setup.py)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -50,9 +51,12 @@ BENCH_ARGS ?=
 bench: setup
 	$(PY) benchmarks/bench.py --out docs $(if $(BENCH_OLD),--old $(BENCH_OLD)) $(BENCH_ARGS)
 
+# The study of issue 15 (docs/study.md): 5 controllers x W20 x sensors x aerodynamics x 20 seeds.
+# Unstable or diverged runs are results (--allow-unstable); an interrupted run resumes.
 study: setup
-	$(VENV)/bin/quad-sweep run --seeds 20 --w20 0,5,10,15 --controllers eso_mpc,mpc_no_eso,pid \
-		--forms paper --drag off --out results/study.parquet --quiet
+	$(VENV)/bin/quad-sweep run --seeds 20 --w20 0,5,10,15 \
+		--controllers eso_mpc,pid,mpc_no_eso,se3,indi --sensors none,mocap,vio --aero paper,drag \
+		--out results/study.parquet --every 50 --allow-unstable
 	$(VENV)/bin/quad-sweep report --table results/study.parquet --out docs
 
 clean:

@@ -1,16 +1,20 @@
-"""The cascaded-PID baseline (scripts/tune_pid.py, docs/pid_tuning.md) against the ESO-MPC.
+"""The cascaded-PID baseline (scripts/tune_pid.py, docs/pid_tuning.md) against the ESO-MPC, and
+the tuned SE(3) and INDI presets (scripts/tune_baselines.py, docs/baseline_tuning.md).
 
 The baseline is ``position_controller: pid``, ``attitude_controller: pid``,
 ``eso_enabled: false`` (classic PID, no observer compensation), with the tuned default gains.
 All runs are the paper scenario without ROS (``quad_bringup.loop``).
 """
+import json
 import re
 from pathlib import Path
 
 import pytest
+import yaml
 
 from quad_bringup import loop, scenario, sweep
 from quad_analysis.metrics import compute_metrics
+from quad_analysis.study import CONTROLLER_PRESETS, budget_efforts
 from quad_common.graph import all_parameter_specs
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -80,3 +84,64 @@ def test_eso_mpc_beats_pid_in_wind(seed):
     assert 1.5 * e['rmse_3d_after_5s'] < p['rmse_3d_after_5s']
     assert e['rmse_3d_wind'] < p['rmse_3d_wind']
     assert e['max_error_wind'] < p['max_error_wind']
+
+
+# --------------------------------------------------------------------------------------------
+# SE(3) and INDI: the tuned presets (scripts/tune_baselines.py, docs/baseline_tuning.md)
+# --------------------------------------------------------------------------------------------
+
+PRESETS = Path(scenario.CONFIG_DIR) / 'presets'
+TUNED = ('se3', 'indi')
+
+
+def test_generic_tuner_reproduces_the_pid_defaults():
+    # scripts/tune_baselines.py tunes the PID under the force and the moment budget; the
+    # moment budget never binds, so it finds scripts/tune_pid.py's gains (the defaults).
+    values = yaml.safe_load((PRESETS / 'controller_pid.yaml').read_text())['/**'][
+        'ros__parameters']
+    specs = all_parameter_specs()
+    for name in ('pid_gains_z', 'pid_gains_xy', 'pid_gains_attitude'):
+        assert values[name] == list(specs[name].default), name
+    assert {k: v for k, v in values.items() if not k.startswith('pid_')} == PID
+
+
+@pytest.mark.parametrize('law', ('pid', *TUNED))
+def test_tuned_preset_is_the_tuning_result_with_its_command_line(law):
+    path = PRESETS / f'controller_{law}.yaml'
+    text = path.read_text()
+    result = json.loads((ROOT / 'results' / 'tuning' / f'{law}.json').read_text())
+    assert f'#   {result["command"]}\n' in text
+    assert f'scripts/tune_baselines.py run --law {law}' in result['command']
+    values = yaml.safe_load(text)['/**']['ros__parameters']
+    assert values['position_controller'] == values['attitude_controller'] == law
+    assert values['eso_enabled'] is False
+    gains = {k: v for k, v in values.items() if k.startswith(law + '_')}
+    assert gains == result['chosen']['gains']
+    doc = (ROOT / 'docs' / 'baseline_tuning.md').read_text()
+    for k, v in gains.items():
+        assert f'| `{k}` | `[{", ".join(f"{x:.6g}" for x in v)}]` |' in doc, k
+    assert CONTROLLER_PRESETS[law] == (f'controller_{law}',)
+
+
+def _budget_runs(law: str | None, w20: float, seed: int):
+    files = [scenario.scenario_path('paper')]
+    if law is not None:
+        files.append(PRESETS / f'controller_{law}.yaml')
+    params = scenario.load(files, {'w20': w20, 'seed': seed})
+    rec = loop.run(params)
+    flat = scenario.flat(params)
+    return rec, compute_metrics(rec, flat), budget_efforts(rec, flat)
+
+
+@pytest.mark.parametrize('law', TUNED)
+def test_tuned_gains_respect_the_eso_mpc_budget_on_the_tuning_runs(law):
+    # The tuner's constraint, re-checked on its three runs: each effort at most the ESO-MPC's
+    # on the same run. Tolerance 1e-9 relative: the same runs give the same floats, and the
+    # tuner accepted the rounded gains only after re-evaluating them.
+    cases = json.loads((ROOT / 'results' / 'tuning' / f'{law}.json').read_text())['tuning_cases']
+    for w20, seed in cases:
+        _, _, ref = _budget_runs(None, w20, seed)
+        rec, m, eff = _budget_runs(law, w20, seed)
+        assert rec.meta['run']['failure'] is None and m['saturation_steps'] == 0
+        for k in ('force_effort', 'moment_effort'):
+            assert eff[k] <= ref[k] * (1 + 1e-9), (law, w20, seed, k, eff[k], ref[k])

@@ -161,14 +161,78 @@ def test_report(small_table, tmp_path):
     out, _ = small_table
     path = study.report(out, tmp_path / 'docs')
     text = path.read_text()
-    assert '## Main result' in text and 'Stable runs' in text
-    assert '| eso_mpc | 2/2 | 2/2 |' in text
-    pngs = sorted((tmp_path / 'docs' / 'study').glob('*.png'))
-    assert [p.name for p in pngs] == ['max_error_wind_paper_paper_drag-off.png',
-                                      'rmse_3d_after_5s_paper_paper_drag-off.png']
+    assert '## Summary (README text)' in text and 'Paired win rate' in text
+    assert '| ESO-MPC (paper) | 10 | 2/2 |' in text and '| cascaded PID | 0 | 2/2 |' in text
+    pngs = sorted((tmp_path / 'docs' / 'figures').glob('*.png'))
+    assert [p.name for p in pngs] == ['study_max.png', 'study_rmse.png']
     for p in pngs:
         assert p.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
-        assert f'](study/{p.name})' in text
+        assert f'](figures/{p.name})' in text
+
+
+# --------------------------------------------------------------------------------------------
+# the sensor and aerodynamics axes: conditions that stand for the params presets
+# --------------------------------------------------------------------------------------------
+
+PRESETS = scenario.config_dir() / 'presets'
+
+
+def test_a_vio_drag_case_gets_the_presets_parameters():
+    (case,) = sweep.make_cases(seeds=(3,), w20s=(5.0,), controllers=('eso_mpc',),
+                               sensors=('vio',), aeros=('drag',))
+    assert (case.sensor, case.aero) == ('vio', 'drag')
+    params = scenario.load([scenario.scenario_path(case.scenario)], case.parameter_overrides())
+    direct = scenario.load([scenario.scenario_path('paper'), PRESETS / 'sensor_vio.yaml',
+                            PRESETS / 'drag.yaml'], {'w20': 5.0, 'seed': 3})
+    assert params == direct
+    plant = params['plant']
+    # the values written in the preset files (read back independently with PyYAML)
+    import yaml
+    vio = yaml.safe_load((PRESETS / 'sensor_vio.yaml').read_text())['/**']['ros__parameters']
+    assert plant['sensor_model'] == 'noisy' and vio['sensor_model'] == 'noisy'
+    assert plant['sensor_position_noise'] == vio['sensor_position_noise'] == 0.05
+    assert plant['sensor_latency_steps'] == 5 and plant['sensor_latency_scope'] == 'translation'
+    assert plant['rotor_drag_coefficient'] == 3.47e-4
+    # 'none' and 'paper' add nothing: the paper scenario itself
+    (plain,) = sweep.make_cases(seeds=(3,), w20s=(5.0,), controllers=('eso_mpc',))
+    assert (plain.sensor, plain.aero, plain.preset_values) == ('none', 'paper', '{}')
+    assert plain.key != case.key
+
+
+def test_se3_and_indi_cases_fly_their_tuned_presets():
+    for law in ('se3', 'indi'):
+        (case,) = sweep.make_cases(seeds=(1,), w20s=(10.0,), controllers=(law,))
+        params = scenario.load([scenario.scenario_path('paper')], case.parameter_overrides())
+        direct = scenario.load([scenario.scenario_path('paper'),
+                                PRESETS / f'controller_{law}.yaml'], {'w20': 10.0, 'seed': 1})
+        assert params == direct
+        assert params['position_controller']['position_controller'] == law
+        assert params['attitude_controller']['attitude_controller'] == law
+        assert params['position_controller']['eso_enabled'] is False
+
+
+def test_unknown_conditions_are_refused(capsys):
+    with pytest.raises(ValueError, match="unknown sensor condition 'lidar'"):
+        sweep.make_cases(seeds=(1,), w20s=(0.0,), controllers=('eso_mpc',), sensors=('lidar',))
+    assert sweep.main(['run', '--aero', 'storm', '--out', 'x.parquet']) == 2
+    assert "unknown aerodynamics condition 'storm'" in capsys.readouterr().err
+
+
+def test_a_sensor_case_through_the_cluster_equals_the_direct_run(client, tmp_path):
+    out = tmp_path / 'axes.parquet'
+    cases = sweep.make_cases(seeds=(2,), w20s=(10.0,), controllers=('eso_mpc',),
+                             sensors=('mocap',), aeros=('drag',), overrides=SHORT)
+    assert sweep.run_sweep(cases, out, client=client)['ran'] == 1
+    row = pd.read_parquet(out).iloc[0]
+    params = scenario.load([scenario.scenario_path('paper'), PRESETS / 'sensor_mocap.yaml',
+                            PRESETS / 'drag.yaml'], {**SHORT, 'w20': 10.0, 'seed': 2})
+    rec = loop.run(params)
+    m = flatten(compute_metrics(rec, scenario.flat(params)))
+    assert row.parameter_hash == parameter_hash(scenario.flat(params))
+    for k in EXACT:
+        assert row[k] == m[k], k
+    e = study.budget_efforts(rec, scenario.flat(params))
+    assert (row.force_effort, row.moment_effort) == (e['force_effort'], e['moment_effort'])
 
 
 def test_command_line(tmp_path, capsys):

@@ -1,30 +1,43 @@
 """quad-sweep: robustness sweeps of the no-ROS closed loop on dask.distributed, and their report.
 
-``quad-sweep run`` flies every case of a grid (controller x Dryden form x drag x W20 x seed)
-with ``quad_bringup.loop.run`` on ``scenario.load([scenario_path(SCENARIO)], overrides)`` and
-appends one row per case to a parquet table::
+``quad-sweep run`` flies every case of a grid (controller x Dryden form x linear drag x sensor
+x aerodynamics x W20 x seed) with ``quad_bringup.loop.run`` on
+``scenario.load([scenario_path(SCENARIO)], overrides)`` and appends one row per case to a
+parquet table; the default study (``make study``)::
 
-    quad-sweep run --seeds 20 --w20 0,5,10,15 --controllers eso_mpc,mpc_no_eso,pid \\
-        --forms paper --drag off --out results/study.parquet [--workers 2] [--scheduler ADDR]
+    quad-sweep run --seeds 20 --w20 0,5,10,15 --controllers eso_mpc,pid,mpc_no_eso,se3,indi \\
+        --sensors none,mocap,vio --aero paper,drag --out results/study.parquet --every 50
 
 * The cases run on a ``dask.distributed`` ``LocalCluster`` (worker processes, one thread each;
   ``--workers`` defaults to the number of cores) or on an existing scheduler (``--scheduler
   tcp://host:8786``).
-* Controllers are named sets of overrides (``CONTROLLERS``): ``eso_mpc`` = the defaults (the
-  paper's ESO-MPC), ``mpc_no_eso`` = ``eso_enabled: false``, ``pid`` = ``position_controller:
-  pid, attitude_controller: pid, eso_enabled: false`` (the classic cascaded PID baseline, gains
-  from ``scripts/tune_pid.py``).  ``--define NAME=JSON`` adds one.
+* Controllers are named sets of overrides (``quad_analysis.study.CONTROLLERS``), plus the
+  params presets some of them fly with (``CONTROLLER_PRESETS``: the tuned gains of
+  scripts/tune_baselines.py): ``eso_mpc`` = the defaults (the paper's ESO-MPC),
+  ``mpc_no_eso`` = ``eso_enabled: false``, ``pid`` = the cascaded PID (``position_controller:
+  pid, attitude_controller: pid, eso_enabled: false``, tuned defaults), ``se3`` and ``indi``
+  = both laws ``se3`` (``indi``), ``eso_enabled: false``, gains from
+  ``presets/controller_se3.yaml`` (``controller_indi.yaml``).  ``--define NAME=JSON`` adds one.
+* ``--sensors`` and ``--aero`` name conditions that stand for params presets in
+  ``config/presets`` (``quad_analysis.study.SENSORS``, ``AERO``): sensor ``none`` (exact
+  state), ``mocap``, ``vio``, ``gps_ins`` = ``sensor_<name>.yaml``; aero ``paper`` (the paper's
+  rotor model), ``drag`` = ``drag.yaml``, ``motor`` = ``motor.yaml``, ``drag_motor`` = both.
+  The presets' values are read when the cases are made and kept in the case
+  (``preset_values``, part of its key), so an edited preset makes new cases.
 * ``--drag off`` = ``drag_coefficients [0, 0, 0]`` (the paper); ``on`` = ``[0.1, 0.1, 0.2]``
   N s/m (linear rotor drag, SPEC section 2).  ``--forms`` sets ``dryden_form``.
 * ``--set KEY=VALUE`` (VALUE read as YAML, repeatable) overrides parameters of every case, e.g.
-  ``--set duration=12 --set wind_start=2 --set wind_end=10`` for a short sweep.
+  ``--set duration=12 --set wind_start=2 --set wind_end=10`` for a short sweep.  Precedence,
+  lowest first: scenario file, presets, ``--set``, the controller's overrides, the case columns.
 * Each row: the case columns (``KEY_COLUMNS``), ``status`` (``ok``; ``unstable`` = the run
   finished but the 3-D RMSE over its last 5 s is ``STABLE_BOUND`` m or more; ``diverged`` = the
   plant stopped the run: crash, tilt or non-finite state; ``error`` = the case raised, e.g. an
   invalid parameter), ``stable`` (status ok), ``failure`` (the reason), the flattened
   ``quad_analysis.metrics.compute_metrics`` keys (``rmse_axis.x``, ...) plus
-  ``rmse_3d_last_5s``, ``case_wall_time``, ``finished_at`` (UTC), ``worker`` and ``run_id``
-  (one per invocation).
+  ``rmse_3d_last_5s``, ``force_effort`` and ``moment_effort`` (``study.budget_efforts``),
+  ``case_wall_time``, ``finished_at`` (UTC), ``worker`` and ``run_id`` (one per invocation).
+* Progress: a line per finished case (``--every N``: every N-th case, and every case that is
+  not ok) with the elapsed time and an estimate of the time left; ``--quiet``: none.
 * Resumable: every finished case is written at once to ``<out>.parts/<hash>.json`` and the
   parts are merged into ``<out>`` (atomically) when the sweep ends.  A case whose key (the
   case columns) is already in the table or in a part is skipped, so an interrupted sweep
@@ -34,9 +47,10 @@ appends one row per case to a parquet table::
 * ROS mode (running each case through the ROS 2 graph) is not implemented: the no-ROS loop
   gives the same trajectory bit for bit (SPEC section 8) and is what the sweep is for.
 
-``quad-sweep report --table results/study.parquet --out docs`` (``quad_analysis.study``) writes ``docs/study.md`` with
-box plots (``docs/study/*.png``) of ``rmse_3d_after_5s`` per controller against W20, the
-fraction of stable runs, and medians and IQRs.
+``quad-sweep report --table results/study.parquet --out docs`` (``quad_analysis.study``)
+writes ``docs/study.md`` and its figures (``docs/figures/study_*.png``): per condition the
+median and 90th percentile of the RMSE and of the maximum error in the wind window, the paired
+win rate of each controller against the ESO-MPC with a bootstrap interval, and the efforts.
 """
 from __future__ import annotations
 
@@ -57,9 +71,11 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import yaml
 
-from quad_analysis.study import (CONTROLLERS, DRAG, LAST_WINDOW, STABLE_BOUND, canonical_json,
-                                 key_of, load_table, merge, report, write_part)
+from quad_analysis.study import (AERO, CONTROLLER_PRESETS, CONTROLLERS, DRAG, LAST_WINDOW,
+                                 SENSORS, STABLE_BOUND, budget_efforts, canonical_json, key_of,
+                                 load_table, merge, report, write_part)
 from quad_common import exit_codes
+
 
 @dataclass(frozen=True)
 class Case:
@@ -75,41 +91,87 @@ class Case:
     overrides: str = '{}'
     #: the sweep's own overrides (``--set``), already inside ``overrides``; not in the key
     base_overrides: str = '{}'
+    sensor: str = 'none'
+    aero: str = 'paper'
+    #: canonical JSON of the values the case's presets set (sensor, aero, controller)
+    preset_values: str = '{}'
 
     @property
     def key(self) -> tuple:
-        return (self.scenario, self.controller, self.form, self.drag, float(self.w20),
-                int(self.seed), self.overrides)
+        return (self.scenario, self.controller, self.form, self.drag, self.sensor, self.aero,
+                float(self.w20), int(self.seed), self.overrides, self.preset_values)
 
     def parameter_overrides(self) -> dict[str, Any]:
         if self.drag not in DRAG:
             raise ValueError(f'unknown drag setting {self.drag!r} (known: {", ".join(DRAG)})')
-        return {**json.loads(self.overrides), 'wind_model': f'dryden_{self.form}',
+        return {**json.loads(self.preset_values), **json.loads(self.overrides),
+                'wind_model': f'dryden_{self.form}',
                 'drag_coefficients': list(DRAG[self.drag]), 'w20': float(self.w20),
                 'seed': int(self.seed)}
+
+
+def preset_path(name: str) -> Path:
+    """The params preset ``config/presets/<name>.yaml``."""
+    from quad_bringup import scenario
+    return Path(scenario.config_dir()) / 'presets' / f'{name}.yaml'
+
+
+def preset_values(names: Iterable[str]) -> dict[str, Any]:
+    """The values the presets ``names`` set, later files winning (as repeated --params-file).
+    A preset may only set ``/**`` values (every node), like the ones in config/presets."""
+    from quad_bringup import scenario
+    out: dict[str, Any] = {}
+    for name in names:
+        path = preset_path(name)
+        if not path.exists():
+            raise ValueError(f'preset {name!r} does not exist ({path})')
+        sections = scenario.raw_values([path])
+        other = sorted(set(sections) - {'/**'})
+        if other:
+            raise ValueError(f'preset {path}: only /** parameters are allowed in a sweep '
+                             f'preset, found section {other[0]!r}')
+        out.update(sections.get('/**', {}))
+    return out
+
+
+def _known(kind: str, value: str, table: Mapping[str, Any]) -> None:
+    if value not in table:
+        raise ValueError(f'unknown {kind} {value!r} (known: {", ".join(table)})')
 
 
 def make_cases(seeds: Iterable[int], w20s: Iterable[float], controllers: Iterable[str],
                forms: Iterable[str] = ('paper',), drags: Iterable[str] = ('off',),
                scenario_name: str = 'paper', overrides: Mapping[str, Any] | None = None,
-               definitions: Mapping[str, Mapping[str, Any]] | None = None) -> list[Case]:
-    """The grid, in a fixed order (controller, form, drag, W20, seed)."""
+               definitions: Mapping[str, Mapping[str, Any]] | None = None,
+               sensors: Iterable[str] = ('none',), aeros: Iterable[str] = ('paper',)
+               ) -> list[Case]:
+    """The grid, in a fixed order (controller, form, drag, sensor, aero, W20, seed)."""
     defs = {**CONTROLLERS, **(definitions or {})}
+    sensors, aeros, drags = list(sensors), list(aeros), list(drags)
+    for s in sensors:
+        _known('sensor condition', s, SENSORS)
+    for a in aeros:
+        _known('aerodynamics condition', a, AERO)
+    for d in drags:
+        _known('drag setting', d, DRAG)
     cases = []
+    base = canonical_json(dict(overrides or {}))
     for c in controllers:
         if c not in defs:
             raise ValueError(f'unknown controller {c!r} (known: {", ".join(defs)}; '
                              'add one with --define NAME=JSON)')
         extra = canonical_json({**(overrides or {}), **defs[c]})
-        base = canonical_json(dict(overrides or {}))
+        own = CONTROLLER_PRESETS.get(c, ()) if c not in (definitions or {}) else ()
         for form in forms:
             for drag in drags:
-                if drag not in DRAG:
-                    raise ValueError(f'unknown drag setting {drag!r} (known: {", ".join(DRAG)})')
-                for w in w20s:
-                    for s in seeds:
-                        cases.append(Case(scenario_name, c, form, drag, float(w), int(s), extra,
-                                          base))
+                for sensor in sensors:
+                    for aero in aeros:
+                        presets = canonical_json(preset_values(
+                            (*SENSORS[sensor], *AERO[aero], *own)))
+                        for w in w20s:
+                            for s in seeds:
+                                cases.append(Case(scenario_name, c, form, drag, float(w),
+                                                  int(s), extra, base, sensor, aero, presets))
     return cases
 
 
@@ -160,6 +222,7 @@ def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
             metrics.pop(k, None)
         row.update({k: _cell(v) for k, v in metrics.items()})
         row['rmse_3d_last_5s'] = _rmse_last(rec, LAST_WINDOW)
+        row.update(budget_efforts(rec, scenario.flat(params)))
         row['parameter_hash'] = phash
         if failure is not None:
             row.update(status='diverged', failure=failure)
@@ -222,7 +285,8 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
             todo.append(c)
     run_id = uuid.uuid4().hex[:12]
     summary = {'cases': len(cases), 'skipped': len(cases) - len(todo), 'ran': 0,
-               'not_ok': 0, 'run_id': run_id, 'table': str(out), 'wall_time': 0.0}
+               'not_ok': 0, 'errors': 0, 'run_id': run_id, 'table': str(out),
+               'wall_time': 0.0}
     start = time.perf_counter()
     if todo:
         own = client is None
@@ -245,6 +309,7 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
                 write_part(out, row)
                 summary['ran'] += 1
                 summary['not_ok'] += row.get('status') != 'ok'
+                summary['errors'] += row.get('status') == 'error'
                 if progress is not None:
                     progress(summary['ran'], len(todo), row)
                 fut.release()
@@ -300,11 +365,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('--seeds', type=int, default=20, help='number of wind seeds (default 20)')
     r.add_argument('--first-seed', type=int, default=1, help='first seed (default 1)')
     r.add_argument('--w20', default='0,5,10,15', help='comma-separated W20 values, m/s')
-    r.add_argument('--controllers', default='eso_mpc,mpc_no_eso,pid',
+    r.add_argument('--controllers', default='eso_mpc,pid,mpc_no_eso,se3,indi',
                    help=f'comma-separated, from {", ".join(CONTROLLERS)} or --define')
     r.add_argument('--forms', default='paper', help="Dryden forms: 'paper', 'mil'")
-    r.add_argument('--drag', default='off', help="'off' ([0, 0, 0]) and/or 'on' "
-                                                 "([0.1, 0.1, 0.2] N s/m)")
+    r.add_argument('--drag', default='off', help="linear rotor drag: 'off' ([0, 0, 0]) "
+                                                 "and/or 'on' ([0.1, 0.1, 0.2] N s/m)")
+    r.add_argument('--sensors', default='none',
+                   help=f'comma-separated sensor conditions, from {", ".join(SENSORS)} '
+                        "(presets sensor_<name>.yaml; 'none' = exact state)")
+    r.add_argument('--aero', default='paper',
+                   help=f'comma-separated aerodynamics conditions, from {", ".join(AERO)} '
+                        "(presets; 'paper' = the paper's rotor model)")
     r.add_argument('--scenario', default='paper', help='scenario name or YAML path')
     r.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                    help='parameter override for every case (VALUE as YAML), repeatable')
@@ -314,18 +385,23 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('--scheduler', default=None, help='address of a running dask scheduler')
     r.add_argument('--workers', type=int, default=None,
                    help='LocalCluster worker processes (default: the number of cores)')
+    r.add_argument('--allow-unstable', action='store_true',
+                   help="exit 0 when the only cases not ok are 'unstable' or 'diverged' (a "
+                        "robustness study's results); an 'error' still exits 1")
     r.add_argument('--retry-errors', action='store_true',
                    help="re-run cases recorded with status 'error'")
-    r.add_argument('--quiet', action='store_true')
-    p = sub.add_parser('report', help='write study.md and box plots from a sweep table')
+    r.add_argument('--every', type=int, default=1, metavar='N',
+                   help='print progress every N finished cases (and every case not ok)')
+    r.add_argument('--quiet', action='store_true', help='no progress lines')
+    p = sub.add_parser('report', help='write study.md and its figures from a sweep table')
     p.add_argument('--table', type=Path, default=Path('results/study.parquet'))
     p.add_argument('--out', type=Path, default=Path('docs'))
     return ap
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Exit codes: 0 every case ok, 1 some case not ok (unstable, diverged, error), 2 bad
-    arguments or an unreadable table (one line)."""
+    """Exit codes: 0 every case ok (or, with ``--allow-unstable``, none raised), 1 some case
+    not ok (unstable, diverged, error), 2 bad arguments or an unreadable table (one line)."""
     args = build_parser().parse_args(argv)
     if args.command == 'report':
         try:
@@ -342,7 +418,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         cases = make_cases(range(args.first_seed, args.first_seed + args.seeds),
                            [float(w) for w in _csv(args.w20)], _csv(args.controllers),
                            _csv(args.forms), _csv(args.drag), args.scenario,
-                           _parse_set(args.set), _parse_define(args.define))
+                           _parse_set(args.set), _parse_define(args.define),
+                           _csv(args.sensors), _csv(args.aero))
     except (ValueError, yaml.YAMLError) as exc:
         print(f'quad-sweep: {exc}', file=sys.stderr)
         return exit_codes.BAD_INPUT
@@ -350,16 +427,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'quad-sweep: {exc.code}', file=sys.stderr)
         return exit_codes.BAD_INPUT
 
+    if args.every < 1:
+        print(f'quad-sweep: --every must be at least 1, got {args.every}', file=sys.stderr)
+        return exit_codes.BAD_INPUT
+    started = time.perf_counter()
+
     def progress(done, total, row):
-        if not args.quiet:
-            print(f'[{done}/{total}] {row["controller"]} form={row["form"]} drag={row["drag"]} '
-                  f'W20={row["w20"]:g} seed={row["seed"]}: {row["status"]}'
-                  + (f' ({row["failure"]})' if row.get('failure') else ''), flush=True)
+        if args.quiet or (done % args.every and done != total and row.get('status') == 'ok'):
+            return
+        elapsed = time.perf_counter() - started
+        left = elapsed / done * (total - done)
+        print(f'[{done}/{total}] {elapsed:.0f} s, about {left:.0f} s left: '
+              f'{row["controller"]} sensor={row.get("sensor")} aero={row.get("aero")} '
+              f'form={row["form"]} drag={row["drag"]} W20={row["w20"]:g} seed={row["seed"]}: '
+              f'{row["status"]}' + (f' ({row["failure"]})' if row.get('failure') else ''),
+              flush=True)
 
     summary = run_sweep(cases, args.out, scheduler=args.scheduler, workers=args.workers,
                         retry_errors=args.retry_errors, progress=progress)
     print(f'{summary["cases"]} cases: {summary["skipped"]} already done, {summary["ran"]} run '
           f'({summary["not_ok"]} not ok) in {summary["wall_time"]:.1f} s -> {summary["table"]}')
+    if args.allow_unstable and not summary.get('errors', summary['not_ok']):
+        if summary['not_ok']:
+            print(f'quad-sweep: {summary["not_ok"]} of {summary["ran"]} cases unstable or '
+                  'diverged (recorded results; --allow-unstable)', file=sys.stderr)
+        return exit_codes.OK
     if summary['not_ok']:
         print(f'quad-sweep: {summary["not_ok"]} of {summary["ran"]} cases not ok (see the '
               f"table's status and failure columns)", file=sys.stderr)

@@ -44,12 +44,15 @@ law), clipped to ``[min_thrust, max_thrust]``.
 Initialisation: at the first step both loops assume a settled hover (filtered accelerations
 zero, ``tau_f = 0``, ``T_f = m g e3``) and start differencing from the first measurement.
 
-Default gains and filters (rough tuning on the paper scenario; with the inversion each axis
-is a double integrator): outer ``K_p = 4``, ``K_d = 4`` (double pole at 2 rad/s), inner
-``K_att = 400``, ``K_rate = 40`` for roll and pitch (double pole at 20 rad/s) and 100, 20 for
-yaw (10 rad/s).  Inner filter ``w_f = 50 rad/s`` (about the 8 Hz cutoff of paparazzi's INDI),
-``zeta = 0.55``; outer filter 30 rad/s, ``zeta = 0.707``.  With these the law spends about the
-ESO-MPC's translational effort on the paper scenario, with and without wind.
+Default gains and filters (hand-set on the paper scenario; with the inversion each axis is a
+double integrator; the gains tuned under the ESO-MPC's force and moment effort budget, which
+the study flies, are in the params preset ``quad_bringup/config/presets/controller_indi.yaml``,
+written by scripts/tune_baselines.py, docs/baseline_tuning.md, which keeps the filters):
+outer ``K_p = 4``, ``K_d = 4`` (double pole at 2 rad/s), inner ``K_att = 400``,
+``K_rate = 40`` for roll and pitch (double pole at 20 rad/s) and 100, 20 for yaw (10 rad/s).
+Inner filter ``w_f = 50 rad/s`` (about the 8 Hz cutoff of paparazzi's INDI), ``zeta = 0.55``;
+outer filter 30 rad/s, ``zeta = 0.707``.  With these the law spends about the ESO-MPC's
+translational effort on the paper scenario, with and without wind.
 """
 from __future__ import annotations
 

@@ -18,12 +18,14 @@ hover, i.e. a damping of 1.2 /s), which a PD leaves as a tracking error of sever
 helix.  ``d`` is the position observers' disturbance estimate (m/s^2, world) that the host
 passes in; it is subtracted only with ``se3_use_disturbance`` (default off).
 
-Default gains (rough tuning on the paper scenario, m = 0.74 kg; the final tuning against the
-ESO-MPC's effort budget is left to scripts/tune_pid.py): per axis the closed loop of the
-double integrator is ``s^3 + (k_v/m) s^2 + (k_x/m) s + k_i/m`` with real poles, a triple pole
-at 2 rad/s for x and y (``k_x = 12 m``, ``k_v = 6 m``, ``k_i = 8 m``) and poles at 10, 1, 1
-rad/s for z (``21 m``, ``12 m``, ``10 m``: a fast velocity loop around a slower position loop,
-which spends about the ESO-MPC's translational effort in the paper's wind); the attitude loop
+Default gains (hand-set on the paper scenario, m = 0.74 kg; the gains tuned under the
+ESO-MPC's force and moment effort budget, which the study flies, are in the params preset
+``quad_bringup/config/presets/controller_se3.yaml``, written by scripts/tune_baselines.py,
+docs/baseline_tuning.md; the defaults are kept so that the unit tests' pole locations hold):
+per axis the closed loop of the double integrator is ``s^3 + (k_v/m) s^2 + (k_x/m) s + k_i/m``
+with real poles, a triple pole at 2 rad/s for x and y (``k_x = 12 m``, ``k_v = 6 m``,
+``k_i = 8 m``) and poles at 10, 1, 1 rad/s for z (``21 m``, ``12 m``, ``10 m``: a fast velocity
+loop around a slower position loop); the attitude loop
 ``I s^2 + k_W s + k_R`` at a double pole of 20 rad/s (``k_R = 400 I``, ``k_W = 40 I``), well
 separated from the position loop.
 The set-point sent to the attitude node is ``R_d`` as its ZYX roll, pitch, yaw (SPEC section

@@ -58,7 +58,8 @@ def test_law_flies_the_paper_scenario_bit_identically_in_all_three_modes(tmp_pat
         att = next(v['ros__parameters'] for k, v in resolved.items()
                    if k.endswith('attitude_controller'))
         assert pos['position_controller'] == law and att['attitude_controller'] == law
-        assert pos['eso_enabled'] is False and pos['w20'] == 10.0 and pos['seed'] == 1
+        wind = next(v['ros__parameters'] for k, v in resolved.items() if k.endswith('/wind'))
+        assert pos['eso_enabled'] is False and wind['w20'] == 10.0 and wind['seed'] == 1
         for k, v in gains.items():
             if k.startswith(law + '_'):
                 assert (pos.get(k, att.get(k))) == v, (mode, k)

@@ -101,12 +101,13 @@ def test_budget_efforts_of_a_constant_control():
         t = k * 0.01
         b.add('ground_truth', t, (0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0))
         b.add('control', t, (0.0, 0.0, u1, *tau))
-    e = study.budget_efforts(b.build(), p)
+    record = b.build()     # build hands the buffers over: build once
+    e = study.budget_efforts(record, p)
     # n - 1 integrated steps of dt each (the last published step is not integrated)
     assert e['force_effort'] == pytest.approx(0.3 ** 2 * (n - 1) * 0.01, rel=1e-12)
     assert e['moment_effort'] == pytest.approx(0.035 * (n - 1) * 0.01, rel=1e-12)
     # the steps that start before 1 s: k = 0 .. 99
-    first = study.budget_efforts(b.build(), p, until=1.0)
+    first = study.budget_efforts(record, p, until=1.0)
     assert first['force_effort'] == pytest.approx(0.3 ** 2 * 100 * 0.01, rel=1e-12)
     assert first['moment_effort'] == pytest.approx(0.035 * 100 * 0.01, rel=1e-12)
     assert study.budget_efforts(RecordBuilder().build(), p) == {'force_effort': None,

@@ -8,12 +8,11 @@ graph.
 from __future__ import annotations
 
 import math
+import os
 import statistics
 import struct
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
-
-import os
 
 _TIME = struct.Struct('<iI')
 #: Clock ticks per second of /proc/PID/stat times.

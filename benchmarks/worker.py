@@ -231,9 +231,9 @@ def bag_first_messages(bag: Path, per_topic: int = 3) -> dict[str, list[tuple[in
 def floor_messages(nodes: list[dict[str, Any]], bag: Path, dt: float) -> dict[str, Any]:
     """Step-0 bytes and restamp rule of every published topic; each restamped message of
     steps 0..2 checked against the bag's stamps (the recorder's stamp reader)."""
+    from floor import message_class
     from rclpy.serialization import serialize_message
 
-    from floor import message_class
     from quad_ros.cdr import _array_data_offset, stamp_reader
     first = bag_first_messages(bag)
     out: dict[str, Any] = {}
@@ -433,6 +433,7 @@ class _Group:
 
 def task_floor(cfg: dict) -> dict:
     import floor
+
     from quad_ros.dds_profile import apply_localhost_profile
     apply_localhost_profile()
     import rclpy
@@ -549,6 +550,7 @@ def task_restamp(cfg: dict) -> dict:
     import timeit
 
     import floor
+
     from quad_common import topics
     from quad_ros import codecs
     desc = floor.load(cfg['description'])

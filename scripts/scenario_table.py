@@ -102,6 +102,7 @@ def main() -> None:
         # linearised attitude loop (scripts/attitude_margins.py) is stable at that tau_m in
         # roll, pitch and yaw.
         import attitude_margins as margins
+
         from quad_bringup import scenario
         tau = scenario.flat(scenario.load([scenario.scenario_path('realistic')]))[
             'motor_time_constant']

@@ -28,8 +28,7 @@ from quad_common.interfaces import Params
 from quad_common.measurement import Measurement
 from quad_common.parameters import float_spec, list_spec
 from quad_common.rotations import rotation_matrix_from_quaternion_xyzw
-from quad_common.samples import (AttitudeSetpoint, OdometryRow, ReferenceSample, Vec3,
-                                 WindSample)
+from quad_common.samples import AttitudeSetpoint, OdometryRow, ReferenceSample, Vec3, WindSample
 from quad_control.laws import POSITION_LAWS
 from quad_sim.sensors import SENSORS
 from quad_wind.models import WIND_MODELS

@@ -11,15 +11,13 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import HealthCheck, assume, example, given, settings
-from hypothesis import strategies as st
-
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import WrenchStamped
+from hypothesis import HealthCheck, assume, example, given, settings
+from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
 from rclpy.serialization import serialize_message
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from quad_common import graph, layouts
 from quad_common.layouts import MessageError

@@ -18,21 +18,27 @@ import math
 
 import numpy as np
 import pytest
-
 from flights import ZERO3, fly, paper_params
+
+from quad_common.graph import parameter_specs
 from quad_common.interfaces import AttitudeLaw, PositionLaw
 from quad_common.measurement import measure
-from quad_common.graph import parameter_specs
 from quad_common.parameters import defaults
+from quad_common.rotations import quaternion_wxyz_from_euler
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
-from quad_control.filters import (FilterError, SecondOrderLowPass, analog_response,
-                                  warped_frequency)
-from quad_control.laws.indi import (INDI_ATTITUDE_PARAMETERS, INDI_POSITION_PARAMETERS,
-                                    PARAMETERS, IndiAttitudeLaw, IndiPositionLaw, indi_thrust,
-                                    indi_torque, mixer_applied)
+from quad_control.filters import FilterError, SecondOrderLowPass, analog_response, warped_frequency
+from quad_control.laws.indi import (
+    INDI_ATTITUDE_PARAMETERS,
+    INDI_POSITION_PARAMETERS,
+    PARAMETERS,
+    IndiAttitudeLaw,
+    IndiPositionLaw,
+    indi_thrust,
+    indi_torque,
+    mixer_applied,
+)
 from quad_control.references import REFERENCES
 from quad_sim import mixer
-from quad_common.rotations import quaternion_wxyz_from_euler
 from quad_sim.plant import Plant, PlantConfig
 
 

@@ -23,8 +23,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from launching import DOMAIN_RANGE, ROOT
+
 from quad_bringup import loop, scenario
 
 VENV_BIN = Path(sys.executable).parent

@@ -34,9 +34,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from launching import (
+    DOMAIN_RANGE,
+    Children,
+    alive,
+    env,
+    error_line,
+    launch_cmd,
+    read_pids,
+    run_launch,
+    wait_for,
+    wait_gone,
+)
 
-from launching import (DOMAIN_RANGE, Children, alive, env, error_line, launch_cmd, read_pids,
-                       run_launch, wait_for, wait_gone)
 from quad_bringup import launch, loop, scenario
 from quad_common import graph
 

@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from launching import ROOT, env
 
 README = ROOT / 'README.md'

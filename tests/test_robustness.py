@@ -586,8 +586,9 @@ def _children_of_run(out: Path) -> list[int]:
 def _check_interrupted_bag(bag: Path) -> int:
     """The bag of an interrupted run: readable, every topic a contiguous prefix of the steps.
     Returns the number of odometry steps it holds."""
-    from quad_recording.bag_reader import BagError, read_bag
     from rosbags.highlevel import AnyReader
+
+    from quad_recording.bag_reader import BagError, read_bag
 
     try:
         rec = read_bag(bag)

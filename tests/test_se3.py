@@ -13,19 +13,24 @@ import math
 
 import numpy as np
 import pytest
+from flights import fly, paper_params
 from scipy.spatial.transform import Rotation
 
-from flights import fly, paper_params
+from quad_common.graph import parameter_specs
 from quad_common.interfaces import AttitudeLaw, PositionLaw
 from quad_common.measurement import measure
-from quad_common.graph import parameter_specs
 from quad_common.parameters import defaults
+from quad_common.rotations import quaternion_wxyz_from_euler
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_control import so3
 from quad_control.equations import torques_from_virtual, virtual_from_torques
-from quad_control.laws.se3 import (PARAMETERS, SE3_ATTITUDE_PARAMETERS, SE3_POSITION_PARAMETERS,
-                                   SE3AttitudeLaw, SE3PositionLaw)
-from quad_common.rotations import quaternion_wxyz_from_euler
+from quad_control.laws.se3 import (
+    PARAMETERS,
+    SE3_ATTITUDE_PARAMETERS,
+    SE3_POSITION_PARAMETERS,
+    SE3AttitudeLaw,
+    SE3PositionLaw,
+)
 from quad_sim.plant import Plant, PlantConfig
 
 ZERO3 = (0.0, 0.0, 0.0)

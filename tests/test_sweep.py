@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 
 from quad_analysis import study
-from quad_common.hashing import parameter_hash
-from quad_bringup import loop, scenario, sweep
 from quad_analysis.metrics import compute_metrics, flatten
+from quad_bringup import loop, scenario, sweep
+from quad_common.hashing import parameter_hash
 
 SHORT = {'duration': 12.0, 'wind_start': 2.0, 'wind_end': 10.0}
 #: Metrics compared for exact equality (bit for bit: same cores, same floats).

@@ -26,9 +26,12 @@ import numpy as np
 from quad_common import graph
 from quad_common.hashing import parameter_hash, plain
 from quad_common.records import RunRecord
-from quad_common.rotations import (euler_from_quaternion_xyzw,
-                                   rotation_matrix_from_quaternion_xyzw,
-                                   tilt_from_quaternion_xyzw, wrap_angle)
+from quad_common.rotations import (
+    euler_from_quaternion_xyzw,
+    rotation_matrix_from_quaternion_xyzw,
+    tilt_from_quaternion_xyzw,
+    wrap_angle,
+)
 
 #: The keys SPEC section 9 requires (the registry below holds them and more).
 SPEC_KEYS = ('rmse_3d', 'rmse_3d_after_5s', 'rmse_3d_wind', 'rmse_3d_calm', 'max_error_wind',

@@ -16,13 +16,17 @@ import math
 import numpy as np
 import pytest
 
-from quad_analysis.metrics import (SPEC_KEYS, align, compute_metrics,
-                                  write_comparison, write_metrics)
-from quad_common.records import RECORD_FIELDS, RecordBuilder
+from quad_analysis.metrics import SPEC_KEYS, align, compute_metrics, write_comparison, write_metrics
 from quad_common.hashing import parameter_hash
-from quad_common.rotations import (euler_from_quaternion_xyzw, quaternion_xyzw_from_euler,
-                                   rotation_matrix_from_euler, rotation_matrix_from_quaternion_xyzw,
-                                   tilt_from_quaternion_xyzw, wrap_angle)
+from quad_common.records import RECORD_FIELDS, RecordBuilder
+from quad_common.rotations import (
+    euler_from_quaternion_xyzw,
+    quaternion_xyzw_from_euler,
+    rotation_matrix_from_euler,
+    rotation_matrix_from_quaternion_xyzw,
+    tilt_from_quaternion_xyzw,
+    wrap_angle,
+)
 
 TOL = 1e-12
 DT = 0.01

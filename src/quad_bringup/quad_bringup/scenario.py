@@ -81,8 +81,7 @@ def config_dir() -> Path:
     here = Path(__file__).resolve()
     installed: list[Path] = []
     try:
-        from ament_index_python.packages import (PackageNotFoundError,
-                                                 get_package_share_directory)
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
         try:
             installed.append(Path(get_package_share_directory(PACKAGE)) / 'config')
         except (PackageNotFoundError, ValueError, OSError):  # OSError: no AMENT_PREFIX_PATH

@@ -71,9 +71,22 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import yaml
 
-from quad_analysis.study import (AERO, CONTROLLER_PRESETS, CONTROLLERS, DRAG, LAST_WINDOW,
-                                 SENSORS, STABLE_BOUND, budget_efforts, canonical_json, key_of,
-                                 load_table, merge, report, write_part)
+from quad_analysis.study import (
+    AERO,
+    CONTROLLER_PRESETS,
+    CONTROLLERS,
+    DRAG,
+    LAST_WINDOW,
+    SENSORS,
+    STABLE_BOUND,
+    budget_efforts,
+    canonical_json,
+    key_of,
+    load_table,
+    merge,
+    report,
+    write_part,
+)
 from quad_common import exit_codes
 
 

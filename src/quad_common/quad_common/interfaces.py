@@ -25,8 +25,14 @@ from __future__ import annotations
 from typing import Any, Mapping, Protocol, runtime_checkable
 
 from .measurement import Measurement
-from .samples import (AttitudeCommand, AttitudeSetpoint, OdometryRow, ReferenceSample, Vec3,
-                      WindSample)
+from .samples import (
+    AttitudeCommand,
+    AttitudeSetpoint,
+    OdometryRow,
+    ReferenceSample,
+    Vec3,
+    WindSample,
+)
 
 Params = Mapping[str, Any]
 

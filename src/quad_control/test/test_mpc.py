@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
-from quad_control.mpc import ConstrainedMPC, LinearMPC, MPCError, prediction_matrices
 from quad_control.equations import integral_error_model
+from quad_control.mpc import ConstrainedMPC, LinearMPC, MPCError, prediction_matrices
 
 DT = 0.01
 EPS = np.finfo(float).eps

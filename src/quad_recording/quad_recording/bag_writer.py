@@ -129,8 +129,14 @@ def qos_profiles(qos: Any) -> list[Any]:
     """``offered_qos_profiles`` of a topic as rosbags ``Qos`` tuples (what its writer dumps
     in rosbag2's version-9 form): ``qos`` is None (none known), one profile or description
     (see :func:`qos_description`), or a sequence of them (one per publisher)."""
-    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
-                                    QosReliability, QosTime)
+    from rosbags.interfaces import (
+        Qos,
+        QosDurability,
+        QosHistory,
+        QosLiveliness,
+        QosReliability,
+        QosTime,
+    )
     if qos is None:
         return []
     items = (list(qos) if isinstance(qos, Sequence) and not isinstance(qos, (str, bytes))

@@ -15,9 +15,17 @@ from quad_common import topics
 from quad_recording.bag_reader import BagError, IncompleteRun, check_complete, read_bag
 from quad_recording.bag_writer import BagWriter
 from quad_recording.mcap_salvage import scan_mcap
-from quad_recording.testing import (SYNTH_PARAMS, SYNTH_RUN, STEPS, assert_records_equal,
-                                    expected_record, make_messages, stamp_ns, step_values,
-                                    write_synthetic_bag)
+from quad_recording.testing import (
+    STEPS,
+    SYNTH_PARAMS,
+    SYNTH_RUN,
+    assert_records_equal,
+    expected_record,
+    make_messages,
+    stamp_ns,
+    step_values,
+    write_synthetic_bag,
+)
 
 
 def _one_line(err: BagError) -> str:

@@ -27,8 +27,12 @@ from quad_common import topics  # noqa: E402
 from quad_recording.bag_reader import read_bag  # noqa: E402
 from quad_recording.bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY  # noqa: E402
 from quad_recording.recorder_node import RecorderNode  # noqa: E402
-from quad_recording.testing import (SYNTH_PARAMS, assert_records_equal,  # noqa: E402
-                                    expected_record, make_messages)
+from quad_recording.testing import (  # noqa: E402
+    SYNTH_PARAMS,
+    assert_records_equal,
+    expected_record,
+    make_messages,
+)
 from quad_ros.lockstep import message_class  # noqa: E402
 from quad_ros.node_main import make_executor  # noqa: E402
 from quad_ros.qos import publisher_qos  # noqa: E402
@@ -50,8 +54,8 @@ def _graph_counts(counts: dict[str, int]) -> dict[str, int]:
 
 
 def _bag_counts(path: Path) -> tuple[dict[str, int], dict[str, list[int]], dict]:
-    from rosbags.highlevel import AnyReader
     import yaml
+    from rosbags.highlevel import AnyReader
     counts: dict[str, int] = {}
     times: dict[str, list[int]] = {}
     with AnyReader([path]) as reader:

@@ -96,8 +96,7 @@ def test_rosbags_reads_the_profiles_back(tmp_path):
 
 def test_qos_description_of_rclpy_profiles_and_bad_descriptions():
     from rclpy.duration import Duration
-    from rclpy.qos import (DurabilityPolicy, LivelinessPolicy, QoSProfile,
-                           ReliabilityPolicy)
+    from rclpy.qos import DurabilityPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
     p = QoSProfile(depth=7, reliability=ReliabilityPolicy.BEST_EFFORT,
                    deadline=Duration(seconds=1, nanoseconds=500_000_000),
                    liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,

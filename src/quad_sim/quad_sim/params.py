@@ -3,8 +3,14 @@ from __future__ import annotations
 
 import math
 
-from quad_common.parameters import (ParameterError, bool_spec, float_spec, list_spec,
-                                    register_group, str_spec)
+from quad_common.parameters import (
+    ParameterError,
+    bool_spec,
+    float_spec,
+    list_spec,
+    register_group,
+    str_spec,
+)
 
 from .sensors import SENSOR_MODEL, SENSORS
 

@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 import pytest
-
 from section11_helpers import PAPER_PLANT_DIGEST, exercise_plant
+
 from quad_common.rotations import quaternion_wxyz_from_euler, rotation_from_quaternion_wxyz
 from quad_sim.aerodynamics import parasitic_drag, rotor_drag
 

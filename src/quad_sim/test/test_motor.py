@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 import pytest
-
 from section11_helpers import PAPER_PLANT_DIGEST, exercise_plant
+
 from quad_sim.plant import motor_response
 
 TAU = 0.05

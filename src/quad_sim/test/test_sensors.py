@@ -14,8 +14,15 @@ from quad_common.interfaces import SensorModel
 from quad_common.parameters import resolve
 from quad_common.rotations import rotation_from_quaternion_wxyz
 from quad_common.samples import OdometryRow
-from quad_sim.sensors import (BLOCK, DRAWS_PER_STEP, NOISY_PARAMETERS, SENSOR_STREAM, SENSORS,
-                              SENSOR_MODEL, NoisySensor)
+from quad_sim.sensors import (
+    BLOCK,
+    DRAWS_PER_STEP,
+    NOISY_PARAMETERS,
+    SENSOR_MODEL,
+    SENSOR_STREAM,
+    SENSORS,
+    NoisySensor,
+)
 
 SIGMAS = {'sensor_position_noise': 0.01, 'sensor_velocity_noise': 0.05,
           'sensor_attitude_noise': 0.02, 'sensor_rate_noise': 0.003}

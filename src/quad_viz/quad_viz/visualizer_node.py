@@ -42,8 +42,8 @@ from quad_ros import cdr, codecs
 from quad_ros.lockstep import message_class
 from quad_ros.node_main import run_node
 from quad_ros.qos import tf_qos, visualization_qos
-from quad_ros.sinks import LateSubscriptions
 from quad_ros.ros_params import declare_and_validate
+from quad_ros.sinks import LateSubscriptions
 
 from . import geometry as geo
 from .path_cdr import PathEncoder

@@ -8,11 +8,17 @@ from scipy.signal import welch
 
 from quad_common.graph import node_parameters
 from quad_common.interfaces import WindModel
-from quad_common.samples import WindSample
-from quad_wind.models import WIND_MODELS
 from quad_common.parameters import ParameterError
-from quad_wind.dryden import (FEET, DrydenConfig, DrydenWind, _second_order, intensities,
-                              scale_lengths)
+from quad_common.samples import WindSample
+from quad_wind.dryden import (
+    FEET,
+    DrydenConfig,
+    DrydenWind,
+    _second_order,
+    intensities,
+    scale_lengths,
+)
+from quad_wind.models import WIND_MODELS
 
 SQRT3 = math.sqrt(3.0)
 

@@ -10,8 +10,14 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from quad_common.interfaces import AttitudeLaw, PositionLaw
-from quad_common.parameters import (bool_spec, check_observer_bandwidth, check_ordered,
-                                    float_spec, register_group, str_spec)
+from quad_common.parameters import (
+    bool_spec,
+    check_observer_bandwidth,
+    check_ordered,
+    float_spec,
+    register_group,
+    str_spec,
+)
 from quad_common.registry import Registry
 
 from . import eso_mpc, indi, pid, se3

@@ -13,14 +13,22 @@ import math
 from typing import Any, Mapping
 
 from quad_common.measurement import Measurement
-from quad_common.parameters import (check_horizons, float_spec, int_spec, list_spec,
-                                    str_spec)
+from quad_common.parameters import check_horizons, float_spec, int_spec, list_spec, str_spec
 from quad_common.rotations import wrap_angle
-from quad_common.samples import (AttitudeCommand, AttitudeSetpoint, ControlInput,
-                                 ReferenceSample, Vec3)
+from quad_common.samples import (
+    AttitudeCommand,
+    AttitudeSetpoint,
+    ControlInput,
+    ReferenceSample,
+    Vec3,
+)
 
-from ..equations import (double_integrator_model, integral_error_model, reference_angles,
-                         torques_from_virtual)
+from ..equations import (
+    double_integrator_model,
+    integral_error_model,
+    reference_angles,
+    torques_from_virtual,
+)
 from ..mpc import ConstrainedMPC, LinearMPC
 
 MPC_SOLVER = str_spec('mpc_solver', 'closed_form', "MPC solver: 'closed_form' (unconstrained) "

@@ -60,10 +60,14 @@ from typing import Any, Mapping, Sequence
 
 from quad_common.measurement import Measurement
 from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
-from quad_common.samples import (AttitudeCommand, AttitudeSetpoint, ControlInput,
-                                 ReferenceSample, Vec3)
-
 from quad_common.rotations import wrap_angle
+from quad_common.samples import (
+    AttitudeCommand,
+    AttitudeSetpoint,
+    ControlInput,
+    ReferenceSample,
+    Vec3,
+)
 
 from ..equations import virtual_from_torques
 from ..filters import SecondOrderLowPass

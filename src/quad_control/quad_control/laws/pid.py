@@ -13,8 +13,13 @@ from typing import Any, Mapping
 from quad_common.measurement import Measurement
 from quad_common.parameters import list_spec
 from quad_common.rotations import wrap_angle
-from quad_common.samples import (AttitudeCommand, AttitudeSetpoint, ControlInput,
-                                 ReferenceSample, Vec3)
+from quad_common.samples import (
+    AttitudeCommand,
+    AttitudeSetpoint,
+    ControlInput,
+    ReferenceSample,
+    Vec3,
+)
 
 from ..equations import reference_angles, torques_from_virtual
 

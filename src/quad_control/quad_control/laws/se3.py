@@ -52,12 +52,25 @@ from typing import Any, Mapping
 
 from quad_common.measurement import Measurement
 from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
-from quad_common.samples import (AttitudeCommand, AttitudeSetpoint, ControlInput,
-                                 ReferenceSample, Vec3)
+from quad_common.samples import (
+    AttitudeCommand,
+    AttitudeSetpoint,
+    ControlInput,
+    ReferenceSample,
+    Vec3,
+)
 
 from ..equations import virtual_from_torques
-from ..so3 import (angular_velocity_error, attitude_error, cross, desired_rotation,
-                  euler_from_rotation, limit_tilt, norm, rotation_from_euler)
+from ..so3 import (
+    angular_velocity_error,
+    attitude_error,
+    cross,
+    desired_rotation,
+    euler_from_rotation,
+    limit_tilt,
+    norm,
+    rotation_from_euler,
+)
 
 SE3_POSITION_PARAMETERS: tuple[ParamSpec, ...] = (
     list_spec('se3_kx', (8.88, 8.88, 15.54), "'se3' position gain k_x per world axis (Lee et al. "

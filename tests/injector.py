@@ -32,9 +32,11 @@ WIND_FIELDS = ('t', 'vx', 'vy', 'vz', 'u', 'v', 'w')
 
 
 def array(labels, data) -> Float64MultiArray:
+    """A Float64MultiArray laid out as the graph's publishers write it (one dimension)."""
     msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label=lb, size=1, stride=1) for lb in labels]
     msg.data = [float(v) for v in data]
+    msg.layout.dim = [MultiArrayDimension(label=','.join(labels), size=len(msg.data),
+                                          stride=len(msg.data))]
     return msg
 
 

@@ -3,6 +3,11 @@
 Each array carries its step time as element 0 (field ``t``) and then the fields of its named
 step type, and names them in ``layout.dim``, so a bag is self-describing.  No ROS import:
 nodes build messages from these layouts, the analysis decodes them, the tests check them.
+
+``layout.dim`` describes the 1-D array as std_msgs/MultiArrayLayout intends: one dimension
+whose size and stride are the number of values, labelled with the field names joined by
+``LABEL_SEPARATOR`` ("t,x,y,z,...").  Readers also accept the form of earlier bags, one
+dimension per field (label = the field, size = stride = 1): ``field_names`` reads both.
 """
 from __future__ import annotations
 
@@ -11,6 +16,18 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from . import samples
+
+
+#: Joins the field names into the label of the array's one dimension.
+LABEL_SEPARATOR = ','
+
+
+def field_names(labels: Sequence[str]) -> tuple[str, ...]:
+    """The field names an array's ``layout.dim`` labels carry: split the label of a single
+    dimension on ``LABEL_SEPARATOR``; several dimensions (earlier bags) are one field each."""
+    if len(labels) == 1:
+        return tuple(labels[0].split(LABEL_SEPARATOR)) if labels[0] else ('',)
+    return tuple(labels)
 
 
 class MessageError(ValueError):
@@ -32,12 +49,17 @@ class Layout:
     def size(self) -> int:
         return len(self.sample._fields) + 1  # type: ignore[attr-defined]
 
+    @property
+    def label(self) -> str:
+        """Label of the array's one dimension: the field names in order."""
+        return LABEL_SEPARATOR.join(self.fields)
+
     def index(self, field: str) -> int:
         return self.fields.index(field)
 
     def check(self, labels: Sequence[str], data: Sequence[float]) -> tuple[float, ...]:
         """Validate labels and values; return the data as a tuple of floats or raise."""
-        if tuple(labels) != self.fields:
+        if field_names(labels) != self.fields:
             raise MessageError(f'layout {list(labels)} is not the {self.name} layout '
                                f'{list(self.fields)}')
         if len(data) != self.size:

@@ -104,8 +104,10 @@ def make_messages(k: int, skip: Iterable[str] = (), labels: dict[str, list[str]]
             layout: layouts.Layout = topic.layout
             m = Float64MultiArray()
             names = (labels or {}).get(topic.key, list(layout.fields))
-            m.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1) for n in names]
             m.data = [k * DT, *v]
+            n = len(m.data)     # one dimension, as the graph's publishers write it
+            m.layout.dim = [MultiArrayDimension(label=layouts.LABEL_SEPARATOR.join(names),
+                                                size=n, stride=n)]
         out[topic.key] = m
     c = Clock()
     _time(c.clock, ns)

@@ -95,7 +95,9 @@ def test_independent_mcap_decoder_reads_every_message(tmp_path):
                 assert decoded.header.stamp.nanosec == (k * 10_000_000) % 1_000_000_000
             elif channel.topic == '/quad/reference':
                 assert list(decoded.data) == [k * 0.01, *step_values(k)['reference']]
-                assert [d.label for d in decoded.layout.dim][:2] == ['t', 'x']
+                (dim,) = decoded.layout.dim      # 1-D: one dimension naming the fields
+                assert dim.label.split(',')[:2] == ['t', 'x']
+                assert dim.size == dim.stride == len(decoded.data)
             elif channel.topic == '/quad/control':
                 assert decoded.wrench.force.z == step_values(k)['control'][2]
     assert counts == {topics.resolved(t): STEPS for t in topics.ALL}

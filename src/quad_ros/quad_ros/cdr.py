@@ -18,7 +18,7 @@ from __future__ import annotations
 import struct
 from typing import Sequence
 
-from quad_common.layouts import Layout, MessageError
+from quad_common.layouts import Layout, MessageError, field_names
 
 _ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR little endian (representation 0x0001), no options
 _HDR = 4
@@ -165,13 +165,12 @@ def _u32(body: bytes, value: int) -> bytes:
 
 
 def _layout_body(layout: Layout) -> bytes:
-    """Serialized ``layout`` field (dims labelled by field, size 1, stride 1; offset 0)."""
+    """Serialized ``layout`` field: one dimension labelled with the field names, size =
+    stride = the number of values; data_offset 0 (``quad_common.layouts``)."""
     cached = _LAYOUT_BYTES.get(layout.name)
     if cached is None:
-        body = _U32.pack(len(layout.fields))
-        for name in layout.fields:
-            body += _string(name, len(body))
-            body = _u32(_u32(body, 1), 1)
+        body = _U32.pack(1) + _string(layout.label, 4)
+        body = _u32(_u32(body, layout.size), layout.size)
         cached = _LAYOUT_BYTES[layout.name] = _u32(body, 0)
     return cached
 
@@ -208,7 +207,7 @@ def decode_array_as(layout: Layout, buf: bytes) -> tuple[tuple[str, ...], tuple[
 
 
 def decode_array(buf: bytes) -> tuple[tuple[str, ...], tuple[float, ...]]:
-    """(labels of layout.dim, data)."""
+    """(field names that layout.dim carries, data), either form (``layouts.field_names``)."""
     r = _Reader(buf)
     (ndim,) = r.unpack(_U32, 4)
     if ndim > 1024:
@@ -223,7 +222,7 @@ def decode_array(buf: bytes) -> tuple[tuple[str, ...], tuple[float, ...]]:
     if n > 1 << 20:
         raise MessageError(f'implausible array of {n} values')
     data = r.unpack(struct.Struct(f'<{n}d'), 8) if n else ()
-    return tuple(labels), data
+    return field_names(labels), data
 
 
 # --- step time of any recorded message -----------------------------------------------------

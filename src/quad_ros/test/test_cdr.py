@@ -67,8 +67,11 @@ def test_array(layout):
     values = rand_row(layout.size)
     raw = cdr.encode_array(layout, values)
     msg = deserialize_message(raw, Float64MultiArray)
-    assert [d.label for d in msg.layout.dim] == list(layout.fields)
-    assert all(d.size == 1 and d.stride == 1 for d in msg.layout.dim)
+    # a 1-D array as MultiArrayLayout intends: one dimension, size = stride = the values,
+    # labelled with the field names in order
+    (dim,) = msg.layout.dim
+    assert dim.label == ','.join(layout.fields) and dim.size == dim.stride == layout.size
+    assert msg.layout.data_offset == 0
     assert list(msg.data) == values
     assert cdr.decode_array(serialize_message(msg)) == cdr.decode_array(raw)
     assert cdr.decode_array(raw) == (layout.fields, tuple(values))
@@ -83,8 +86,33 @@ def test_array_fast_path_equals_general_decoder(layout):
     other = layouts.REFERENCE if layout is not layouts.REFERENCE else layouts.ROTOR_SPEEDS
     assert cdr.decode_array_as(other, raw) == cdr.decode_array(raw)
     assert cdr.decode_array_as(layout, raw + b'\x00' * 8)[0] == layout.fields
-    renamed = raw.replace(b't\x00', b'T\x00', 1)
+    renamed = raw.replace(b't,', b'T,', 1)
     assert cdr.decode_array_as(layout, renamed)[0][0] == 'T'
+
+
+@pytest.mark.parametrize('layout', layouts.ALL, ids=lambda lay: lay.name)
+def test_arrays_of_earlier_bags_one_dimension_per_field_still_read(layout):
+    values = rand_row(layout.size)
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=n, size=1, stride=1) for n in layout.fields]
+    msg.data = values
+    labels, data = cdr.decode_array_as(layout, serialize_message(msg))
+    assert labels == layout.fields
+    assert layout.check(labels, data) == tuple(values)
+    # and both forms give the same values through the checked path
+    assert layout.check(*cdr.decode_array(cdr.encode_array(layout, values))) == tuple(values)
+
+
+def test_array_labels_that_name_other_fields_are_refused():
+    layout = layouts.WIND_VELOCITY
+    msg = Float64MultiArray()
+    swapped = list(layout.fields)
+    swapped[1], swapped[2] = swapped[2], swapped[1]
+    msg.layout.dim = [MultiArrayDimension(label=','.join(swapped), size=layout.size,
+                                          stride=layout.size)]
+    msg.data = rand_row(layout.size)
+    with pytest.raises(MessageError, match='is not the wind_velocity layout'):
+        layout.check(*cdr.decode_array(serialize_message(msg)))
 
 
 def test_array_decoder_reads_foreign_layouts():

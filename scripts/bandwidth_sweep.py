@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from quad_analysis.metrics import compute_metrics
 from quad_bringup import loop, scenario
 
 POSITION_W0 = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 50.0)
@@ -25,8 +26,6 @@ ATTITUDE_W0 = (20.0, 30.0, 40.0, 50.0)
 SEEDS = (1, 2, 3, 4, 5)
 DEFAULT = (20.0, 40.0)
 ROOT = Path(__file__).resolve().parents[1]
-
-from quad_analysis.metrics import compute_metrics
 
 
 def metrics(params, rec) -> dict:

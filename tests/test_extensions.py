@@ -111,7 +111,8 @@ def _toy_args(out, domain: int | None, *extra: str) -> list[str]:
     sets = {'wind_model': 'toy_steady', 'toy_wind_x': WIND_X,
             'position_controller': 'toy_pd', 'toy_gains': TOY_GAINS,
             'sensor_model': 'toy_offset', 'toy_z_offset': Z_OFFSET,
-            'trajectory': 'hover', 'attitude_controller': ATTITUDE_LAW, 'hover_position': f'[{HOVER[0]}, {HOVER[1]}, {HOVER[2]}]'}
+            'trajectory': 'hover', 'attitude_controller': ATTITUDE_LAW,
+            'hover_position': f'[{HOVER[0]}, {HOVER[1]}, {HOVER[2]}]'}
     args = ['--scenario', 'paper', '--duration', str(DURATION), '--out', str(out), '--quiet',
             '--no-viz']
     for name, value in sets.items():

@@ -146,7 +146,8 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(client, tmp_path):
         assert "invalid parameter 'w20'" in bad['failure']
     div = by[('pid_unstable', 5.0)]
     assert div['status'] == 'diverged' and not div['stable']
-    assert div['failure'].startswith('vehicle diverged at step ')        # the plant's message: step, time, cause
+    # the plant's message: step, time, cause
+    assert div['failure'].startswith('vehicle diverged at step ')
     t2 = by[('table2_r', 10.0)]
     assert t2['status'] == 'unstable' and t2['rmse_3d_last_5s'] >= sweep.STABLE_BOUND
     assert json.loads(t2['overrides']) == {'r_attitude': [0.01, 0.01, 0.01]}

@@ -66,8 +66,8 @@ def test_installed_plant_runs_and_answers_on_its_topics(colcon_install, domain_i
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
                PYTHONPATH=os.pathsep.join(str(s) for s in site))
     exe = colcon_install / 'quad_sim' / 'lib' / 'quad_sim' / 'plant'
-    proc = subprocess.Popen([str(exe), '--ros-args', '-r', '__ns:=/quad', '-p', 'use_sim_time:=true',
-                             '-p', 'start_after:=none'], env=env,
+    proc = subprocess.Popen([str(exe), '--ros-args', '-r', '__ns:=/quad',
+                             '-p', 'use_sim_time:=true', '-p', 'start_after:=none'], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain_id)
@@ -88,7 +88,8 @@ def test_installed_plant_runs_and_answers_on_its_topics(colcon_install, domain_i
         deadline = time.monotonic() + 30
         while len(got) < 2 and time.monotonic() < deadline and proc.poll() is None:
             executor.spin_once(timeout_sec=0.1)
-        assert len(got) == 2, f'no answer; plant output: {proc.stdout.read() if proc.poll() is not None else ""}'
+        assert len(got) == 2, ('no answer; plant output: '
+                               f'{proc.stdout.read() if proc.poll() is not None else ""}')
         odom = got['odom']
         assert odom.header.frame_id == 'world' and odom.child_frame_id == 'base_link'
         assert (odom.pose.pose.position.x, odom.pose.pose.position.z) == (0.5, 0.5)

@@ -16,7 +16,8 @@ setup(
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description="Offline analysis: metrics, the paper's figures, quad-analyze, the study table and report.",
+    description=("Offline analysis: metrics, the paper's figures, quad-analyze, the study table "
+                 'and report.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -20,12 +20,14 @@ setup(
         ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
         ('share/' + package_name + '/config/presets', sorted(glob('config/presets/*.yaml'))),
     ],
-    install_requires=['quad_common', 'quad_ros', 'quad_sim', 'quad_wind', 'quad_control', 'quad_recording', 'quad_analysis'],
+    install_requires=['quad_common', 'quad_ros', 'quad_sim', 'quad_wind', 'quad_control',
+                      'quad_recording', 'quad_analysis'],
     extras_require={'test': ['pytest'], 'sweep': ['dask[distributed]>=2024.1']},
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description='Launcher (processes, one process, no ROS), scenarios, the no-ROS loop, the in-process graph and sweeps of the quadrotor ESO-MPC stack.',
+    description=('Launcher (processes, one process, no ROS), scenarios, the no-ROS loop, the '
+                 'in-process graph and sweeps of the quadrotor ESO-MPC stack.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

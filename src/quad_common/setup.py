@@ -16,7 +16,9 @@ setup(
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description='Shared definitions of the quadrotor ESO-MPC graph: named step types, topics, the node table, parameter specs, role interfaces and registries, records, rotations (no ROS).',
+    description=('Shared definitions of the quadrotor ESO-MPC graph: named step types, topics, '
+                 'the node table, parameter specs, role interfaces and registries, records, '
+                 'rotations (no ROS).'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -16,7 +16,8 @@ setup(
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description="Reference trajectories, extended state observers, MPC, the position and attitude laws (the paper's ESO-MPC and baselines) and their nodes.",
+    description=('Reference trajectories, extended state observers, MPC, the position and '
+                 "attitude laws (the paper's ESO-MPC and baselines) and their nodes."),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -16,7 +16,8 @@ setup(
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description='Recorder node writing the graph to rosbag2 bags, and the bag reader (MCAP, sqlite3, truncated-file salvage).',
+    description=('Recorder node writing the graph to rosbag2 bags, and the bag reader (MCAP, '
+                 'sqlite3, truncated-file salvage).'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -18,7 +18,8 @@ setup(
     zip_safe=False,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description='ROS 2 glue of the quadrotor ESO-MPC graph: the lockstep node, node main, parameter declaration, QoS and direct CDR codecs.',
+    description=('ROS 2 glue of the quadrotor ESO-MPC graph: the lockstep node, node main, '
+                 'parameter declaration, QoS and direct CDR codecs.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -16,7 +16,8 @@ setup(
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description='Quadrotor plant simulator (6-DOF rigid body, rotor-level wind effect) and its lockstep rclpy node.',
+    description=('Quadrotor plant simulator (6-DOF rigid body, rotor-level wind effect) and its '
+                 'lockstep rclpy node.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

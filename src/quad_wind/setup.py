@@ -16,7 +16,8 @@ setup(
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',
-    description='Wind models (Dryden turbulence in the paper and MIL-HDBK-1797 forms, a discrete gust) and the wind node.',
+    description=('Wind models (Dryden turbulence in the paper and MIL-HDBK-1797 forms, a discrete '
+                 'gust) and the wind node.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

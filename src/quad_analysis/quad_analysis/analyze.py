@@ -84,7 +84,8 @@ def _default_name(path: Path) -> str:
 
 def run_parameters(record: Any, label: str) -> dict[str, Any]:
     """The bag's parameters over the defaults of every node; warns about the fallback."""
-    params = {name: spec.default for name, spec in graph.all_parameter_specs(graph.GRAPH_NODES).items()}
+    specs = graph.all_parameter_specs(graph.GRAPH_NODES)
+    params = {name: spec.default for name, spec in specs.items()}
     stored = record.meta.get('parameters')
     if stored is None:
         _warn(f'{label}: no parameters in the bag (custom data quad_eso_mpc.parameters); '

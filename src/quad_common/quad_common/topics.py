@@ -89,8 +89,8 @@ RECORD_PROGRESS = Topic('record_progress', 'std_msgs/msg/Int64', None, None,
                         per_step=False)
 
 #: Every topic of the graph's data (what the recorder records by default).
-ALL = (CLOCK, GROUND_TRUTH, ODOMETRY, WIND_WRENCH, ROTOR_SPEEDS, WIND_VELOCITY, REFERENCE, ATTITUDE_SETPOINT,
-       POSITION_OBSERVER, CONTROL, ATTITUDE_OBSERVER)
+ALL = (CLOCK, GROUND_TRUTH, ODOMETRY, WIND_WRENCH, ROTOR_SPEEDS, WIND_VELOCITY, REFERENCE,
+       ATTITUDE_SETPOINT, POSITION_OBSERVER, CONTROL, ATTITUDE_OBSERVER)
 
 #: Parameter changes of every node (rclpy publishes them): recorded, so that a gain changed
 #: at run time is in the bag.

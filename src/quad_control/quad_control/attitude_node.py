@@ -1,5 +1,5 @@
-"""The attitude controller node: the lockstep node of ``graph.ATTITUDE_CONTROLLER`` (inputs, outputs and core from
-the node table)."""
+"""The attitude controller node: the lockstep node of ``graph.ATTITUDE_CONTROLLER`` (inputs,
+outputs and core from the node table)."""
 from __future__ import annotations
 
 import sys

@@ -46,7 +46,8 @@ class LinearESO:
             # exp(A dt) of the nilpotent chain is exactly I + A dt + (A dt)^2 / 2
             phi = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
             gu = np.array([0.5 * dt * dt, dt, 0.0])
-            # Ackermann: Ld = p(Phi) O^-1 e3 with p(z) = (z - exp(-w0 dt))^3, O = [C; C Phi; C Phi^2]
+            # Ackermann: Ld = p(Phi) O^-1 e3 with p(z) = (z - exp(-w0 dt))^3,
+            # O = [C; C Phi; C Phi^2]
             rho = np.exp(-w0 * dt)
             shifted = phi - rho * np.eye(3)
             obs = np.vstack([np.linalg.matrix_power(phi, i)[0] for i in range(3)])

@@ -1,5 +1,5 @@
-"""The position controller node: the lockstep node of ``graph.POSITION_CONTROLLER`` (inputs, outputs and core from
-the node table)."""
+"""The position controller node: the lockstep node of ``graph.POSITION_CONTROLLER`` (inputs,
+outputs and core from the node table)."""
 from __future__ import annotations
 
 import sys

@@ -1,5 +1,5 @@
-"""The reference generator node: the lockstep node of ``graph.REFERENCE`` (inputs, outputs and core from
-the node table)."""
+"""The reference generator node: the lockstep node of ``graph.REFERENCE`` (inputs, outputs and
+core from the node table)."""
 from __future__ import annotations
 
 import sys

@@ -58,7 +58,8 @@ def step_values(k: int) -> dict[str, tuple[float, ...]]:
     aobs = (roll, 0.0, torque[0] / 0.004 + 0.1, pitch, 0.0, torque[1] / 0.004,
             yaw, 0.05, torque[2] / 0.0084 - 0.05)
     control = (0.0, 0.0, MASS * GRAVITY + 0.2 * math.sin(2 * t), 1e-3 * k, -2e-3, 3e-4)
-    return {'ground_truth': odom, 'odometry': odom, 'wind_wrench': force + torque, 'rotor_speeds': rot,
+    return {'ground_truth': odom, 'odometry': odom, 'wind_wrench': force + torque,
+            'rotor_speeds': rot,
             'wind_velocity': wind, 'reference': ref, 'attitude_setpoint': setpoint,
             'position_observer': pobs, 'control': control, 'attitude_observer': aobs}
 

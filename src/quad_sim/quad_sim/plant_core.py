@@ -1,10 +1,10 @@
 """The plant's part of one lockstep round, shared by the plant node and the no-ROS loop.
 
 ``lead(k)`` is the state of step ``k`` (published as /clock, the ground truth and, through the
-sensor model, the measured odometry before anything else of the step); ``step(k, inputs)`` applies the control and the wind of step ``k``, integrates
-to ``k + 1`` (at the last step it only reports what it would apply) and returns what it
-applied over the step.  After a crash or divergence ``failure`` names the step and the cause.
-No ROS import.
+sensor model, the measured odometry before anything else of the step); ``step(k, inputs)``
+applies the control and the wind of step ``k``, integrates to ``k + 1`` (at the last step it
+only reports what it would apply) and returns what it applied over the step.  After a crash
+or divergence ``failure`` names the step and the cause.  No ROS import.
 """
 from __future__ import annotations
 

@@ -43,7 +43,8 @@ def module_drag(R, vel, rates, wind, speeds, k_d=K_D, c=C_D):
 
 
 def random_case(rng):
-    R = np.array(rotation_from_quaternion_wxyz(*quaternion_wxyz_from_euler(*rng.uniform(-0.8, 0.8, 3)))).reshape(3, 3)
+    q = quaternion_wxyz_from_euler(*rng.uniform(-0.8, 0.8, 3))
+    R = np.array(rotation_from_quaternion_wxyz(*q)).reshape(3, 3)
     return (R, rng.uniform(-5, 5, 3), rng.uniform(-3, 3, 3), rng.uniform(-5, 5, 3),
             rng.uniform(150, 350, 4))
 

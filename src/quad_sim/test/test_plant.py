@@ -70,7 +70,8 @@ def test_quaternion_rotation_is_eq1(plant_params):
     rng = np.random.default_rng(11)
     for _ in range(50):
         roll, pitch, yaw = rng.uniform(-1.2, 1.2, 3)
-        r = np.array(rotation_from_quaternion_wxyz(*quaternion_wxyz_from_euler(roll, pitch, yaw))).reshape(3, 3)
+        q = quaternion_wxyz_from_euler(roll, pitch, yaw)
+        r = np.array(rotation_from_quaternion_wxyz(*q)).reshape(3, 3)
         np.testing.assert_allclose(r, euler_matrix(roll, pitch, yaw), rtol=0, atol=1e-14)
         ux = math.sin(roll) * math.sin(yaw) + math.cos(roll) * math.cos(yaw) * math.sin(pitch)
         uy = math.cos(roll) * math.sin(yaw) * math.sin(pitch) - math.cos(yaw) * math.sin(roll)
@@ -335,7 +336,8 @@ def test_wind_effect_hand_case(plant_params):
     plant = make_plant(plant_params, initial_position=(0.0, 0.0, 3.0))
     v = plant.config.vehicle
     speeds = np.array([230.0, 250.0, 241.0, 226.0])
-    euler, vel, rates, wind = (0.15, -0.1, 0.6), (0.4, -0.3, 0.2), (0.3, -0.5, 0.2), (3.0, -1.0, 1.5)
+    euler, vel = (0.15, -0.1, 0.6), (0.4, -0.3, 0.2)
+    rates, wind = (0.3, -0.5, 0.2), (3.0, -1.0, 1.5)
     set_state(plant, velocity=vel, euler=euler, rates=rates)
     R = euler_matrix(*euler)
     fw, tau = spec_wind_effect(v, R, vel, rates, wind, speeds)

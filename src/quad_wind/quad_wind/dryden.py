@@ -84,10 +84,10 @@ _ZERO3 = (0.0, 0.0, 0.0)
 class DrydenConfig:
     """Parameters of the Dryden generator (names of the ROS parameters in brackets).
 
-    form: 'paper' or 'mil' (the wind model 'dryden_paper' or 'dryden_mil'); w20: wind speed at 20 ft, m/s, sets the intensities
-    [w20]; mean_wind: world ENU m/s [mean_wind]; wind_start, wind_end: turbulence window, s
-    [wind_start, wind_end]; min_airspeed: V_min, m/s [min_airspeed]; seed [seed];
-    time_step: dt, s [time_step].
+    form: 'paper' or 'mil' (the wind model 'dryden_paper' or 'dryden_mil'); w20: wind speed at
+    20 ft, m/s, sets the intensities [w20]; mean_wind: world ENU m/s [mean_wind]; wind_start,
+    wind_end: turbulence window, s [wind_start, wind_end]; min_airspeed: V_min, m/s
+    [min_airspeed]; seed [seed]; time_step: dt, s [time_step].
     """
 
     form: str

@@ -46,7 +46,8 @@ POSITION_PARAMETERS = (
     int_spec('control_horizon_xy', 10, 'x-y control horizon Nuxy (Table 2)', 'steps', 1, 200),
     list_spec('q_xy', (70.0, 8.0, 5.0, 70.0, 5.0, 3.0), 'x-y state weight Qxy per step '
               '(Table 2)', '', 0.0, 1e9, 6, mutable=True),
-    list_spec('r_xy', (20.0, 20.0), 'x-y input weight Rxy (Table 2)', '', 1e-12, 1e9, 2, mutable=True),
+    list_spec('r_xy', (20.0, 20.0), 'x-y input weight Rxy (Table 2)', '', 1e-12, 1e9, 2,
+              mutable=True),
 )
 
 # --- Table 2 of the paper: attitude (R from SPEC section 7) -----------------------------------
@@ -58,7 +59,8 @@ ATTITUDE_PARAMETERS = (
     list_spec('q_attitude', (10.0, 0.5, 10.0, 0.5, 50.0, 0.5), 'attitude state weight Q '
               '(Table 2)', '', 0.0, 1e9, 6, mutable=True),
     list_spec('r_attitude', (1e-3, 1e-3, 1e-3), 'attitude input weight R (SPEC section 7: 1e-3; '
-              'Table 2 prints 0.01, which destabilises the cascade)', '', 1e-12, 1e9, 3, mutable=True),
+              'Table 2 prints 0.01, which destabilises the cascade)', '', 1e-12, 1e9, 3,
+              mutable=True),
     float_spec('max_angular_acceleration', 500.0, 'bound on |V| for the OSQP variant',
                'rad/s^2', 0.0, 1e6),
 )

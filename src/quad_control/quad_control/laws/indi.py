@@ -34,8 +34,9 @@ Position law (outer loop; the thrust-vector increment of Tal and Karaman, IEEE T
 U1 of the previous step along the mean measured thrust axis over the step), both through one
 second-order low-pass of their own (``indi_accel_filter_*``).  With ``m a = T - m g e3 + F``
 and the two filtered signals aligned as above, ``T_cmd = m (a_cmd + g e3) - H F``: INDI is
-dynamic inversion plus the low-passed disturbance ``H F`` as its estimate.  So the position law ignores the observers' ``disturbance``
-input (using it would count the disturbance twice).  Conversion of ``T_cmd``: the direction
+dynamic inversion plus the low-passed disturbance ``H F`` as its estimate.  So the position law
+ignores the observers' ``disturbance`` input (using it would count the disturbance twice).
+Conversion of ``T_cmd``: the direction
 ``b3_d = T_cmd / |T_cmd|`` (tilt clipped to ``max_tilt``) gives the exact ZYX roll and pitch
 at the reference yaw (``so3.roll_pitch_from_axis``, which is eq 25 fed the unit vector); the
 thrust is the projection ``U1 = T_cmd . R e3`` on the measured axis (as in Lee et al.'s SE(3)
@@ -76,19 +77,19 @@ from ..so3 import limit_tilt, norm, roll_pitch_from_axis
 INDI_POSITION_PARAMETERS: tuple[ParamSpec, ...] = (
     list_spec('indi_kp_pos', (4.0, 4.0, 4.0), "'indi' position gain K_p per world axis (a_cmd, Tal "
        'and Karaman 2021)', '1/s^2', 0.0, 1e6, 3, mutable=True),
-    list_spec('indi_kd_pos', (4.0, 4.0, 4.0), "'indi' velocity gain K_d per world axis (a_cmd, Tal "
-       'and Karaman 2021)', '1/s', 0.0, 1e6, 3, mutable=True),
-    float_spec('indi_accel_filter_cutoff', 30.0, "'indi' outer-loop filter natural frequency w_f (on "
-       'the acceleration and the applied thrust vector)', 'rad/s', 0.1, 1e4),
-    float_spec('indi_accel_filter_damping', 0.707, "'indi' outer-loop filter damping ratio zeta", '',
-       0.05, 10.0),
+    list_spec('indi_kd_pos', (4.0, 4.0, 4.0), "'indi' velocity gain K_d per world axis (a_cmd, "
+       'Tal and Karaman 2021)', '1/s', 0.0, 1e6, 3, mutable=True),
+    float_spec('indi_accel_filter_cutoff', 30.0, "'indi' outer-loop filter natural frequency w_f "
+       '(on the acceleration and the applied thrust vector)', 'rad/s', 0.1, 1e4),
+    float_spec('indi_accel_filter_damping', 0.707, "'indi' outer-loop filter damping ratio zeta",
+       '', 0.05, 10.0),
 )
 
 INDI_ATTITUDE_PARAMETERS: tuple[ParamSpec, ...] = (
     list_spec('indi_k_att', (400.0, 400.0, 100.0), "'indi' attitude gain K_att per axis "
        '(alpha_cmd, Smeur et al. 2016)', '1/s^2', 0.0, 1e6, 3, mutable=True),
-    list_spec('indi_k_rate', (40.0, 40.0, 20.0), "'indi' rate gain K_rate per axis (alpha_cmd, Smeur "
-       'et al. 2016)', '1/s', 0.0, 1e6, 3, mutable=True),
+    list_spec('indi_k_rate', (40.0, 40.0, 20.0), "'indi' rate gain K_rate per axis (alpha_cmd, "
+       'Smeur et al. 2016)', '1/s', 0.0, 1e6, 3, mutable=True),
     float_spec('indi_filter_cutoff', 50.0, "'indi' inner-loop filter natural frequency w_f (on the "
        'angular acceleration and the applied torque)', 'rad/s', 0.1, 1e4),
     float_spec('indi_filter_damping', 0.55, "'indi' inner-loop filter damping ratio zeta", '',

@@ -63,6 +63,9 @@ class ToyPdLaw:
         self.kp, self.kd = params['toy_gains']
         self.mass, self.gravity = params['mass'], params['gravity']
 
+    def update(self, params: Params) -> None:
+        self.kp, self.kd = params['toy_gains']
+
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
         (x, y, z), (vx, vy, vz) = meas.position, meas.velocity

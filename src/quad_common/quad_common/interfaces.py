@@ -66,6 +66,10 @@ class PositionLaw(Protocol):
              ) -> AttitudeSetpoint:
         ...
 
+    def update(self, params: Params) -> None:
+        """Run-time changes of the host's mutable parameters, applied from the next step."""
+        ...
+
 
 @runtime_checkable
 class AttitudeLaw(Protocol):
@@ -77,6 +81,10 @@ class AttitudeLaw(Protocol):
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:
+        ...
+
+    def update(self, params: Params) -> None:
+        """Run-time changes of the host's mutable parameters, applied from the next step."""
         ...
 
 

@@ -43,7 +43,7 @@ class Names(Sequence[str]):
     def __init__(self, registry: 'Registry[Any]') -> None:
         self._registry = registry
 
-    def __getitem__(self, index):  # type: ignore[override]
+    def __getitem__(self, index):
         return self._registry.names()[index]
 
     def __iter__(self) -> Iterator[str]:

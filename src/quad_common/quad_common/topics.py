@@ -8,6 +8,7 @@ in records, bags read back and the lockstep cores.
 """
 from __future__ import annotations
 
+import builtins
 from dataclasses import dataclass
 
 from . import layouts, samples
@@ -30,7 +31,7 @@ class Topic:
 
     name: str
     type: str
-    sample: type | None = None
+    sample: builtins.type | None = None      # `type` is the ROS type field here
     layout: layouts.Layout | None = None
     description: str = ''
     #: one message per simulation step (everything but /clock and the bookkeeping topics)
@@ -46,7 +47,8 @@ class Topic:
     @property
     def fields(self) -> tuple[str, ...]:
         """Record columns: the sample's fields (for arrays, the layout without ``t``)."""
-        return tuple(self.sample._fields) if self.sample is not None else ()  # type: ignore
+        sample = self.sample        # a NamedTuple class (its _fields are not in `type`)
+        return tuple(sample._fields) if sample is not None else ()  # type: ignore[attr-defined]
 
 
 def _array(name: str, layout: layouts.Layout, description: str) -> Topic:

@@ -50,17 +50,17 @@ class LinearMPC:
         self.b0 = np.asarray(b0, float).reshape(self.a.shape[0], -1)
         n, m = self.b0.shape
         self.n, self.m, self.n2, self.nu = n, m, n2, nu
-        q = np.asarray(q, float)
-        r = np.asarray(r, float).ravel()
-        if q.ndim == 1:
-            q = np.diag(q)
-        if r.size == 1:
-            r = np.full(m, r[0])
-        if np.any(r <= 0):
+        q_mat = np.asarray(q, float)
+        r_vec = np.asarray(r, float).ravel()
+        if q_mat.ndim == 1:
+            q_mat = np.diag(q_mat)
+        if r_vec.size == 1:
+            r_vec = np.full(m, r_vec[0])
+        if np.any(r_vec <= 0):
             raise ValueError('input weights must be positive')
         self.p, self.h0 = prediction_matrices(self.a, self.b0, n2, nu)
-        self.qbar = np.kron(np.eye(n2), q)
-        self.rbar = np.diag(np.tile(r, nu))
+        self.qbar = np.kron(np.eye(n2), q_mat)
+        self.rbar = np.diag(np.tile(r_vec, nu))
         self.g = self.h0.T @ self.qbar @ self.h0            # H0' Qbar H0
         self.f = self.h0.T @ self.qbar @ self.p             # H0' Qbar P
         # Factor once: R^-1/2 G R^-1/2 = V diag(lam) V^T

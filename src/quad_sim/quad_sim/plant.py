@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 from quad_common.rotations import quaternion_wxyz_from_euler, rotation_from_quaternion_wxyz
 
@@ -37,6 +37,12 @@ from .aerodynamics import parasitic_drag, rotor_drag, rotor_wind_effect
 from .vehicle import VehicleConfig
 
 State = tuple  # (x, y, z, vx, vy, vz, qw, qx, qy, qz, p, q, r)
+
+
+def _vec3(values: Iterable[Any]) -> tuple[float, float, float]:
+    """Three floats from a (validated, 3-element) list parameter."""
+    x, y, z = (float(c) for c in values)
+    return x, y, z
 
 
 @dataclass(frozen=True)
@@ -88,9 +94,8 @@ class PlantConfig:
                    crash_speed=float(values['crash_speed']),
                    # section 11 terms; absent from a params mapping = off (the paper model)
                    rotor_drag_coefficient=float(values.get('rotor_drag_coefficient', 0.0)),
-                   parasitic_drag_coefficients=tuple(
-                       float(c) for c in values.get('parasitic_drag_coefficients',
-                                                    (0.0, 0.0, 0.0))),
+                   parasitic_drag_coefficients=_vec3(
+                       values.get('parasitic_drag_coefficients', (0.0, 0.0, 0.0))),
                    motor_time_constant=float(values.get('motor_time_constant', 0.0)),
                    motor_slew_limit=float(values.get('motor_slew_limit', 0.0)))
 
@@ -240,7 +245,8 @@ class Plant:
         return (tuple(min(max(w, 0.0), w_max) for w in half),
                 tuple(min(max(w, 0.0), w_max) for w in full))
 
-    def _aero(self, state: State, wind: Sequence[float], thrusts, w_sq, speeds=None) -> tuple:
+    def _aero(self, state: Sequence[float], wind: Sequence[float], thrusts, w_sq, speeds=None
+              ) -> tuple:
         """Wind thrust sum, wind torques and drag force (base_link) at ``state``.
 
         ``speeds`` (the rotor speeds, sqrt(w_sq) if not given) is needed by the rotor drag.
@@ -276,7 +282,7 @@ class Plant:
             fdz += pz
         return fw, (tx, ty, tz), (fdx, fdy, fdz), R
 
-    def _derivative(self, state: State, wind, thrusts, w_sq, u, gyro, aero=None,
+    def _derivative(self, state: Sequence[float], wind, thrusts, w_sq, u, gyro, aero=None,
                     speeds=None) -> State:
         """State derivative; ``aero`` may pass ``_aero`` of this very state (computed once)."""
         v = self.config.vehicle

@@ -123,7 +123,7 @@ class DrydenConfig:
         if self.wind_end < self.wind_start:
             raise ParameterError('wind_end', self.wind_end,
                                  f'a time >= wind_start = {self.wind_start:g} s')
-        seed = self.seed
+        seed: Any = self.seed      # the raw value: a float or anything until checked here
         if isinstance(seed, float) and seed.is_integer():
             seed = int(seed)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:

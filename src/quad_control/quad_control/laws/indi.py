@@ -114,15 +114,17 @@ def _clip(v: float, lo: float, hi: float) -> float:
 def indi_torque(tau_f: Sequence[float], alpha_cmd: Sequence[float], alpha_f: Sequence[float],
                 inertia: Sequence[float]) -> Vec3:
     """Smeur et al. (2016) increment: ``tau = tau_f + I (alpha_cmd - alpha_f)``."""
-    return tuple(tau_f[i] + inertia[i] * (alpha_cmd[i] - alpha_f[i])  # type: ignore[return-value]
-                 for i in range(3))
+    return (tau_f[0] + inertia[0] * (alpha_cmd[0] - alpha_f[0]),
+            tau_f[1] + inertia[1] * (alpha_cmd[1] - alpha_f[1]),
+            tau_f[2] + inertia[2] * (alpha_cmd[2] - alpha_f[2]))
 
 
 def indi_thrust(thrust_f: Sequence[float], a_cmd: Sequence[float], a_f: Sequence[float],
                 mass: float) -> Vec3:
     """Tal and Karaman (2021) increment: ``T = T_f + m (a_cmd - a_f)`` (world, N)."""
-    return tuple(thrust_f[i] + mass * (a_cmd[i] - a_f[i])  # type: ignore[return-value]
-                 for i in range(3))
+    return (thrust_f[0] + mass * (a_cmd[0] - a_f[0]),
+            thrust_f[1] + mass * (a_cmd[1] - a_f[1]),
+            thrust_f[2] + mass * (a_cmd[2] - a_f[2]))
 
 
 def mixer_applied(control: Sequence[float], lam: float, mu: float, arm: float,
@@ -169,9 +171,10 @@ class IndiPositionLaw:
         hover = (0.0, 0.0, self.mass * self.gravity)
         self.accel_filter.reset((0.0, 0.0, 0.0))
         self.thrust_filter.reset(hover)
-        #: diagnostics of the latest step (world): a_f, T_f, a_cmd, T_cmd
-        self.filtered_acceleration: Vec3 = (0.0, 0.0, 0.0)
-        self.filtered_thrust: Vec3 = hover
+        #: diagnostics of the latest step (world): a_f, T_f (the 3-channel filters' outputs),
+        #: a_cmd, T_cmd
+        self.filtered_acceleration: tuple[float, ...] = (0.0, 0.0, 0.0)
+        self.filtered_thrust: tuple[float, ...] = hover
         self.acceleration_command: Vec3 = (0.0, 0.0, 0.0)
         self.thrust_command: Vec3 = hover
 
@@ -235,9 +238,10 @@ class IndiAttitudeLaw:
         self._applied: Vec3 = (0.0, 0.0, 0.0)
         self.rate_filter.reset((0.0, 0.0, 0.0))
         self.torque_filter.reset((0.0, 0.0, 0.0))
-        #: diagnostics of the latest step (body frame): alpha_f, tau_f, alpha_cmd, applied tau
-        self.filtered_angular_acceleration: Vec3 = (0.0, 0.0, 0.0)
-        self.filtered_torque: Vec3 = (0.0, 0.0, 0.0)
+        #: diagnostics of the latest step (body frame): alpha_f, tau_f (the 3-channel filters'
+        #: outputs), alpha_cmd, applied tau
+        self.filtered_angular_acceleration: tuple[float, ...] = (0.0, 0.0, 0.0)
+        self.filtered_torque: tuple[float, ...] = (0.0, 0.0, 0.0)
         self.angular_acceleration_command: Vec3 = (0.0, 0.0, 0.0)
         self.applied_torque: Vec3 = (0.0, 0.0, 0.0)
 
@@ -260,8 +264,9 @@ class IndiAttitudeLaw:
                                              (eta[2] - e0[2]) * inv_dt))
             tau_f = self.torque_filter.step(self._applied)
         angles, k_att, k_rate = meas.euler, self.k_att, self.k_rate
-        alpha_cmd = tuple(k_att[i] * wrap_angle(setpoint[i] - angles[i]) - k_rate[i] * eta[i]
-                          for i in range(3))
+        alpha_cmd = (k_att[0] * wrap_angle(setpoint[0] - angles[0]) - k_rate[0] * eta[0],
+                     k_att[1] * wrap_angle(setpoint[1] - angles[1]) - k_rate[1] * eta[1],
+                     k_att[2] * wrap_angle(setpoint[2] - angles[2]) - k_rate[2] * eta[2])
         tau = indi_torque(tau_f, alpha_cmd, alpha_f, self.inertia)
         thrust = setpoint[3]
         applied = tau

@@ -63,6 +63,9 @@ class ToyPdLaw:
         self.kp, self.kd = params['toy_gains']
         self.mass, self.gravity = params['mass'], params['gravity']
 
+    def update(self, params: Params) -> None:
+        self.kp, self.kd = params['toy_gains']
+
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
         (x, y, z), (vx, vy, vz) = meas.position, meas.velocity
@@ -111,7 +114,8 @@ def _toy_args(out, domain: int | None, *extra: str) -> list[str]:
     sets = {'wind_model': 'toy_steady', 'toy_wind_x': WIND_X,
             'position_controller': 'toy_pd', 'toy_gains': TOY_GAINS,
             'sensor_model': 'toy_offset', 'toy_z_offset': Z_OFFSET,
-            'trajectory': 'hover', 'attitude_controller': ATTITUDE_LAW, 'hover_position': f'[{HOVER[0]}, {HOVER[1]}, {HOVER[2]}]'}
+            'trajectory': 'hover', 'attitude_controller': ATTITUDE_LAW,
+            'hover_position': f'[{HOVER[0]}, {HOVER[1]}, {HOVER[2]}]'}
     args = ['--scenario', 'paper', '--duration', str(DURATION), '--out', str(out), '--quiet',
             '--no-viz']
     for name, value in sets.items():

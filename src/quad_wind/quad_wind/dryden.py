@@ -84,10 +84,10 @@ _ZERO3 = (0.0, 0.0, 0.0)
 class DrydenConfig:
     """Parameters of the Dryden generator (names of the ROS parameters in brackets).
 
-    form: 'paper' or 'mil' (the wind model 'dryden_paper' or 'dryden_mil'); w20: wind speed at 20 ft, m/s, sets the intensities
-    [w20]; mean_wind: world ENU m/s [mean_wind]; wind_start, wind_end: turbulence window, s
-    [wind_start, wind_end]; min_airspeed: V_min, m/s [min_airspeed]; seed [seed];
-    time_step: dt, s [time_step].
+    form: 'paper' or 'mil' (the wind model 'dryden_paper' or 'dryden_mil'); w20: wind speed at
+    20 ft, m/s, sets the intensities [w20]; mean_wind: world ENU m/s [mean_wind]; wind_start,
+    wind_end: turbulence window, s [wind_start, wind_end]; min_airspeed: V_min, m/s
+    [min_airspeed]; seed [seed]; time_step: dt, s [time_step].
     """
 
     form: str
@@ -123,7 +123,7 @@ class DrydenConfig:
         if self.wind_end < self.wind_start:
             raise ParameterError('wind_end', self.wind_end,
                                  f'a time >= wind_start = {self.wind_start:g} s')
-        seed = self.seed
+        seed: Any = self.seed      # the raw value: a float or anything until checked here
         if isinstance(seed, float) and seed.is_integer():
             seed = int(seed)
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:

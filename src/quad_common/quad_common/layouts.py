@@ -17,7 +17,6 @@ from typing import Sequence
 
 from . import samples
 
-
 #: Joins the field names into the label of the array's one dimension.
 LABEL_SEPARATOR = ','
 

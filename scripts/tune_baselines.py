@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Tune a registered baseline law (pid, se3, indi) under the ESO-MPC's effort budget; no ROS.
 
-The successor of scripts/tune_pid.py, generic over the registered laws: a law is tuned through
-its *gain space* (``SPACES``), a map from closed-loop poles to the law's gain parameters, and
-everything else (runs, budget, search, outputs) is shared.  The baseline flies the law in both
-loops with ``eso_enabled: false`` (no observer compensation).
+The successor of scripts/tune_pid.py (removed), generic over the registered laws: a law is
+tuned through its *gain space* (``SPACES``), a map from closed-loop poles to the law's gain
+parameters, and everything else (runs, budget, search, outputs) is shared.  The baseline flies
+the law in both loops with ``eso_enabled: false`` (no observer compensation).
 
 Method (deterministic, so a re-run gives the same gains bit for bit):
 

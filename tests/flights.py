@@ -3,7 +3,8 @@
 ``fly(law, params)`` selects ``law`` for both the position and the attitude controller and
 runs ``quad_bringup.loop.run`` (observers running, their compensation off unless asked), so
 what is tested is what the graph runs.  ``wind=False`` sets W20 = 0 (no turbulence, no mean
-wind).  ``Flight`` holds the record's arrays and the effort measures of scripts/tune_pid.py.
+wind).  ``Flight`` holds the record's arrays and the effort measures of
+scripts/tune_baselines.py.
 """
 from __future__ import annotations
 
@@ -57,7 +58,7 @@ class Flight:
         return float(np.sum(np.abs(self.control[:, 1:])) * self.dt)
 
     def translational_effort(self) -> float:
-        """sum_k |U1 R e3 - m g e3|^2 dt (N^2 s), the budget of scripts/tune_pid.py."""
+        """sum_k |U1 R e3 - m g e3|^2 dt (N^2 s), scripts/tune_baselines.py's force budget."""
         force = self.control[:, :1] * self.thrust_axis
         force[:, 2] -= self.mass * self.gravity
         return float(np.sum(force * force) * self.dt)

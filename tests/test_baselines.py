@@ -1,5 +1,5 @@
-"""The cascaded-PID baseline (scripts/tune_pid.py, docs/pid_tuning.md) against the ESO-MPC, and
-the tuned SE(3) and INDI presets (scripts/tune_baselines.py, docs/baseline_tuning.md).
+"""The cascaded-PID baseline (docs/pid_tuning.md) against the ESO-MPC, and the tuned SE(3) and
+INDI presets (scripts/tune_baselines.py, docs/baseline_tuning.md).
 
 The baseline is ``position_controller: pid``, ``attitude_controller: pid``,
 ``eso_enabled: false`` (classic PID, no observer compensation), with the tuned default gains.
@@ -96,7 +96,8 @@ TUNED = ('se3', 'indi')
 
 def test_generic_tuner_reproduces_the_pid_defaults():
     # scripts/tune_baselines.py tunes the PID under the force and the moment budget; the
-    # moment budget never binds, so it finds scripts/tune_pid.py's gains (the defaults).
+    # moment budget never binds, so it finds the former scripts/tune_pid.py's gains (the
+    # defaults).
     values = yaml.safe_load((PRESETS / 'controller_pid.yaml').read_text())['/**'][
         'ros__parameters']
     specs = all_parameter_specs()

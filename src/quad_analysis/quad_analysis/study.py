@@ -99,7 +99,7 @@ def key_hash(key: tuple) -> str:
 
 
 # --------------------------------------------------------------------------------------------
-# Effort measures (the budgets of scripts/tune_baselines.py and scripts/tune_pid.py)
+# Effort measures (the budgets of scripts/tune_baselines.py)
 # --------------------------------------------------------------------------------------------
 
 def budget_efforts(record, p: Mapping[str, Any], until: float = math.inf
@@ -108,7 +108,8 @@ def budget_efforts(record, p: Mapping[str, Any], until: float = math.inf
     (zero-order hold: the control of step k acts for one time step, k = 0 .. N - 1):
 
     * ``force_effort`` = sum_k |U1 R e3 - m g e3|^2 dt (N^2 s): the net force the rotors
-      produce besides hovering, with the true thrust axis R e3 (scripts/tune_pid.py's budget);
+      produce besides hovering, with the true thrust axis R e3 (the budget of the former
+      scripts/tune_pid.py);
     * ``moment_effort`` = sum_k (|U2| + |U3| + |U4|) dt (N m s), tests/flights.py's.
 
     ``until``: only the steps that start before this time (s).  ``None`` where the record has

@@ -1,5 +1,5 @@
-"""Cascaded PID baseline for both loops (gains tuned by scripts/tune_pid.py under the ESO-MPC's
-effort budget, see docs/pid_tuning.md).
+"""Cascaded PID baseline for both loops (gains tuned by ``scripts/tune_baselines.py run --law
+pid`` under the ESO-MPC's effort budget, see docs/baseline_tuning.md).
 
 Position: desired acceleration ``a = a_ref - kp e - kd e' - ki int(e) - d`` per axis (``d`` the
 observers' disturbance estimate, zero with ``eso_enabled: false``), converted to thrust and
@@ -23,8 +23,9 @@ from quad_common.samples import (
 
 from ..equations import reference_angles, torques_from_virtual
 
-# pid_gains_*: tuned by scripts/tune_pid.py (pole placement + grid + Nelder-Mead under the
-# ESO-MPC's actuation budget, baseline = pid with eso_enabled false); see docs/pid_tuning.md
+# pid_gains_*: tuned by scripts/tune_baselines.py run --law pid (pole placement + grid +
+# Nelder-Mead under the ESO-MPC's actuation budget, baseline = pid with eso_enabled false);
+# see docs/baseline_tuning.md
 POSITION_PARAMETERS = (
     list_spec('pid_gains_z', (7.54958, 15.2757, 0.947908), "baseline 'pid' altitude gains kp, "
               'kd, ki', '', 0.0, 1e6, 3, mutable=True),

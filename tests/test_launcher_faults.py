@@ -637,9 +637,9 @@ def test_future_stamps_neither_end_the_run_nor_fake_the_summary(tmp_path, domain
                                                                 record):
     """Messages stamped t = 1e6 s on every topic for 2 s, from t = 1.5 s of a 6 s run at
     real time.
-    With the collector (no bag) the run must end normally with 601 steps; with a recorder
-    the launcher must never report 1e6 s: the run ends with 601 steps, or (while the recorder's
-    stop_after still counts stamps) it is refused as incomplete, naming the missing steps."""
+    With the collector (no bag) and with the recorder the run must end normally with 601
+    steps: the sinks count stamps after the run's last step as out of range and never take
+    them into a step sequence, so they neither end the recording nor show in the summary."""
     out = tmp_path / 'run'
     args = ['--duration', '6', '--real-time-factor', '1', '--timeout', '90', '--domain-id',
             str(domain_id)] + ([] if record else ['--no-record'])
@@ -652,10 +652,6 @@ def test_future_stamps_neither_end_the_run_nor_fake_the_summary(tmp_path, domain
     shown = [float(m) for m in re.findall(r"sim +([\d.]+) /", err)]
     assert shown and max(shown) <= 6.0, f"progress beyond the run: {shown}"
     assert '1000000' not in err
-    if proc.returncode == launch.EXIT_INCOMPLETE and record:
-        line = error_line(err)
-        assert 'missing steps' in line, line
-        pytest.xfail(f'the recorder stopped early on the future stamps: {line}')
     assert proc.returncode == 0, err
     metrics = json.loads((out / 'metrics.json').read_text())
     assert metrics['sim_time'] == pytest.approx(6.0, abs=1e-9) and metrics['steps'] == 600

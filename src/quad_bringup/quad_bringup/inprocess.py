@@ -150,14 +150,27 @@ class ClockMonitor(Node):
         return max(self.next - 1, 0) * self.dt
 
 
+#: Events handled between two checks of ``done`` and ``tick`` (about one lockstep round:
+#: the graph delivers ~30 events per step, so the checks cost once per round, not per event).
+EVENTS_PER_CHECK = 16
+
+
 def spin_until(executor: Any, done: Callable[[], bool], timeout: float,
                tick: Callable[[], None] | None = None) -> bool:
-    """Spin ``executor`` until ``done()``; False on wall-clock ``timeout``."""
+    """Spin ``executor`` until ``done()``; False on wall-clock ``timeout``.
+
+    After one event (waiting up to 50 ms for it) the ones already queued are handled
+    without waiting, up to ``EVENTS_PER_CHECK``, before ``done`` is asked again.
+    """
     deadline = time.monotonic() + timeout
+    spin_once = executor.spin_once
+    more = range(EVENTS_PER_CHECK - 1)
     while not done():
         if time.monotonic() > deadline:
             return False
-        executor.spin_once(timeout_sec=0.05)
+        spin_once(timeout_sec=0.05)
+        for _ in more:
+            spin_once(timeout_sec=0.0)
         if tick is not None:
             tick()
     return True

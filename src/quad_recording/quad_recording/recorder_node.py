@@ -248,7 +248,12 @@ class RecorderNode(Node):
                     on_ground_truth(raw, t_ns)
                 if seq is not None and step is not None:
                     seq.offer(step, raw)
-                    self._advanced()
+                    # the acknowledged step is the least newest over the topics, so it can
+                    # move only when this topic is far enough ahead (or at the end)
+                    newest, last = seq.newest, self._last_step
+                    if (newest >= self.acknowledged + ACK_EVERY
+                            or (last is not None and newest >= last)):
+                        self._advanced()
                 now = time.time()
                 if self._wall_first is None:
                     self._wall_first = now

@@ -5,8 +5,9 @@ The recorder calls :class:`RecorderFrames` (its only hook, in ``recorder_node``)
 * ``/tf`` (``tf2_msgs/msg/TFMessage``): one transform per accepted ground-truth message,
   ``world`` -> ``base_link`` at the true pose, stamped with its step time, so a bag opened in
   Foxglove or played to RViz shows the vehicle move.  No tf2_msgs wheel exists for Jazzy on
-  PyPI, so the bytes are made with the rosbags type store's serializer (ROS 2 Jazzy
-  definitions), not rclpy.  Written when the ground truth is recorded.
+  PyPI, so the bytes are encoded directly (``cdr.encode_transform``), and a test checks them
+  against the rosbags type store's serializer (ROS 2 Jazzy definitions).  Written when the
+  ground truth is recorded.
 * The visualizer's paths and markers (``topics.VIZ``), recorded as they arrive once a
   visualizer publishes them (a topic enters the bag with its first message, as with rosbag2),
   when the recorder records every topic.  They are not step topics: the recorder's readiness
@@ -54,6 +55,13 @@ def tf_message_bytes(row: Sequence[float], stamp_ns: int, typestore: Any = None)
     return bytes(typestore.serialize_cdr(tf_message(row, stamp_ns, typestore), topics.TF_TYPE))
 
 
+def tf_bytes(row: Sequence[float], stamp_ns: int) -> bytes:
+    """The same bytes as :func:`tf_message_bytes`, encoded directly (``cdr.encode_transform``:
+    1.5 us instead of the serializer's 12 here)."""
+    return cdr.encode_transform(row, stamp_ns // _ONE_BILLION, stamp_ns % _ONE_BILLION,
+                                topics.WORLD_FRAME, topics.BODY_FRAME)
+
+
 def jazzy_typestore() -> Any:
     from rosbags.typesys import Stores, get_typestore
     return get_typestore(Stores.ROS2_JAZZY)
@@ -62,9 +70,8 @@ def jazzy_typestore() -> Any:
 class TfFrames:
     """Writes /tf to ``writer`` for each ground-truth message it is handed."""
 
-    def __init__(self, writer: BagWriter, typestore: Any = None) -> None:
+    def __init__(self, writer: BagWriter) -> None:
         self.writer = writer
-        self.typestore = typestore if typestore is not None else writer.typestore
         self.connection = writer.add_topic(TF_TOPIC, topics.TF_TYPE, qos=tf_qos())
         self.written = 0
         #: ground-truth messages not turned into a transform, by reason
@@ -89,8 +96,7 @@ class TfFrames:
             self._skip('not_finite')
             return False
         try:
-            self.writer.write_connection(self.connection, t_ns,
-                                         tf_message_bytes(row, t_ns, self.typestore))
+            self.writer.write_connection(self.connection, t_ns, tf_bytes(row, t_ns))
         except BagError:
             return False  # closed: a late message during shutdown
         self._last_ns = t_ns

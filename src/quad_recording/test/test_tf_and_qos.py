@@ -16,7 +16,7 @@ import yaml
 
 from quad_common import topics
 from quad_recording.bag_writer import BagError, BagWriter, qos_description
-from quad_recording.tf_frames import tf_message_bytes
+from quad_recording.tf_frames import tf_bytes, tf_message_bytes
 
 INF = {'sec': 9223372036, 'nsec': 854775807}
 
@@ -161,6 +161,17 @@ def test_tf_bytes_are_a_tf_message_of_the_ground_truth_pose():
     assert tr.header.frame_id == 'world' and tr.child_frame_id == 'base_link'
     t, q = tr.transform.translation, tr.transform.rotation
     assert (t.x, t.y, t.z, q.x, q.y, q.z, q.w) == row[:7]   # float64 copied: exact
+
+
+def test_direct_tf_encoding_equals_the_rosbags_serializer():
+    """The recorder's direct encoder gives the type store's bytes exactly, for random poses and
+    stamps (either one wrong in a field offset, alignment or string would differ)."""
+    import random
+    rng = random.Random(7)
+    for _ in range(200):
+        row = tuple(rng.uniform(-1e3, 1e3) for _ in range(7)) + (0.0,) * 6
+        stamp_ns = rng.randrange(0, 2 ** 31) * 1_000_000_000 + rng.randrange(0, 10 ** 9)
+        assert tf_bytes(row, stamp_ns) == tf_message_bytes(row, stamp_ns)
 
 
 @pytest.mark.ros

@@ -155,6 +155,20 @@ def decode_wrench(buf: bytes) -> tuple[tuple[int, int], str, tuple[float, ...]]:
     return stamp, frame, r.unpack(_D6, 8)
 
 
+# --- tf2_msgs/TFMessage ------------------------------------------------------------------------
+def encode_transform(pose: Sequence[float], sec: int, nanosec: int, frame: str,
+                     child: str) -> bytes:
+    """TFMessage with one TransformStamped ``frame`` -> ``child`` at ``pose`` = (x, y, z, qx,
+    qy, qz, qw), stamped (sec, nanosec).  No tf2_msgs wheel exists for Jazzy on PyPI; the
+    layout (sequence length, header, child frame, Transform) is checked against the rosbags
+    type store's serializer."""
+    body = _U32.pack(1) + _TIME.pack(sec, nanosec)
+    body += _string(frame, len(body))
+    body += _string(child, len(body))
+    body += b'\x00' * _pad(len(body), 8)
+    return _ENCAPSULATION + body + _D7.pack(*pose[:7])
+
+
 # --- std_msgs/Float64MultiArray -----------------------------------------------------------------
 _LAYOUT_BYTES: dict[str, bytes] = {}
 

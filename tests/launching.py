@@ -15,7 +15,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH = ROOT / 'ros2_ws' / 'launch.py'
@@ -45,6 +45,23 @@ def run_launch(args: Sequence[str], timeout: float = 120.0, domain: int | None =
                cwd: Path | None = None, **extra: str) -> subprocess.CompletedProcess:
     return subprocess.run(launch_cmd(*args), env=env(domain, **extra), capture_output=True,
                           text=True, timeout=timeout, cwd=cwd)
+
+
+def launch_into(args: Sequence[str], out: Path, domain: int, timeout: float = 240.0
+                ) -> subprocess.CompletedProcess:
+    """``run_launch`` quiet, writing its outputs into ``out``, on ``domain``."""
+    return run_launch(['--quiet', '--out', str(out), *args], timeout=timeout, domain=domain)
+
+
+def assert_same_record(rec: Any, ref: Any, label: str) -> None:
+    """``rec`` holds the topics of ``ref`` with equal shapes, stamps within 1 ns (a bag stores
+    integer nanoseconds) and data equal bit for bit."""
+    import numpy as np
+    for topic in ref.data:
+        assert rec.data[topic].shape == ref.data[topic].shape, (label, topic)
+        np.testing.assert_allclose(rec.stamps[topic], ref.stamps[topic], rtol=0, atol=1e-9,
+                                   err_msg=f'{label} {topic}')
+        assert np.array_equal(rec.data[topic], ref.data[topic]), (label, topic)
 
 
 def error_line(stderr: str, prefix: str = 'launch.py: error: ') -> str:

@@ -11,29 +11,18 @@ the issue's 0.1 m.  The resolved parameters show that the law and the preset's g
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
+from launching import assert_same_record
+from launching import launch_into as run_launch
 
 from quad_bringup import launch, scenario
 
-ROOT = Path(__file__).resolve().parents[1]
-LAUNCH = ROOT / 'ros2_ws' / 'launch.py'
 PRESETS = Path(scenario.CONFIG_DIR) / 'presets'
 #: The issue's bound on the RMSE over [5, 40] s.
 RMSE_BOUND = 0.1
-
-
-def run_launch(args: list[str], out: Path, domain: int, timeout: float = 300.0
-               ) -> subprocess.CompletedProcess:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    return subprocess.run([sys.executable, str(LAUNCH), '--quiet', '--out', str(out), *args],
-                          env=env, capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.mark.ros
@@ -48,7 +37,7 @@ def test_law_flies_the_paper_scenario_bit_identically_in_all_three_modes(tmp_pat
         out = tmp_path / mode
         flag = [] if mode == 'graph' else [f'--{mode}']
         res = run_launch(['--scenario', 'paper', '--seed', '1', '--params', str(preset), *flag,
-                          '--domain-id', str(domain_id)], out, domain_id)
+                          '--domain-id', str(domain_id)], out, domain_id, timeout=300.0)
         assert res.returncode == 0, (mode, res.stderr[-2000:])
         records[mode] = launch.load_record(out / 'record.npz')
         metrics[mode] = json.loads((out / 'metrics.json').read_text())
@@ -67,12 +56,7 @@ def test_law_flies_the_paper_scenario_bit_identically_in_all_three_modes(tmp_pat
     assert len(ref.stamps['ground_truth']) == 4001           # flown to the end: 0 .. 40 s
     assert metrics['no-ros']['steps'] == 4000
     for mode in ('in-process', 'graph'):
-        rec = records[mode]
-        for topic in ref.data:
-            assert rec.data[topic].shape == ref.data[topic].shape, (mode, topic)
-            np.testing.assert_allclose(rec.stamps[topic], ref.stamps[topic], rtol=0,
-                                       atol=1e-9, err_msg=f'{mode} {topic}')
-            assert np.array_equal(rec.data[topic], ref.data[topic]), (mode, topic)
+        assert_same_record(records[mode], ref, mode)
         assert metrics[mode]['rmse_3d_after_5s'] == metrics['no-ros']['rmse_3d_after_5s']
     rmse = metrics['no-ros']['rmse_3d_after_5s']
     print(f'{law}: rmse_3d_after_5s {rmse:.4f} m, max_error_wind '

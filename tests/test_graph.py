@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from launching import launch_into as run_launch
 
 from quad_bringup import launch, loop, scenario
 from quad_common import graph
@@ -40,13 +41,6 @@ def assert_records_equal(rec, ref) -> None:
                                    err_msg=topic)
         assert np.array_equal(rec.data[topic], ref.data[topic]), (
             f'{topic}: max difference {np.abs(rec.data[topic] - ref.data[topic]).max():g}')
-
-
-def run_launch(args: list[str], out: Path, domain: int, timeout: float = 240.0
-               ) -> subprocess.CompletedProcess:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    return subprocess.run([sys.executable, str(LAUNCH), '--quiet', '--out', str(out), *args],
-                          env=env, capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.mark.ros

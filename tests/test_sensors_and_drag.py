@@ -22,29 +22,19 @@
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from launching import assert_same_record
+from launching import launch_into as run_launch
 
 from quad_analysis.metrics import _keys, compute_metrics, true_disturbances
 from quad_bringup import launch, loop, scenario
 from quad_recording.bag_reader import read_bag
 
-ROOT = Path(__file__).resolve().parents[1]
-LAUNCH = ROOT / 'ros2_ws' / 'launch.py'
 ANCHOR = {'rmse_3d_after_5s': 0.031156036136123715, 'max_error_wind': 0.1294291160013314,
           'control_effort': 37.55937033602874}
-
-
-def run_launch(args: list[str], out: Path, domain: int, timeout: float = 240.0
-               ) -> subprocess.CompletedProcess:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    return subprocess.run([sys.executable, str(LAUNCH), '--quiet', '--out', str(out), *args],
-                          env=env, capture_output=True, text=True, timeout=timeout)
 
 
 def rotation_vectors(q_true: np.ndarray, q_meas: np.ndarray) -> np.ndarray:
@@ -244,12 +234,7 @@ def test_realistic_graph_in_process_and_no_ros_are_bit_identical(tmp_path, domai
     # the scenario is what it says: the measurement differs from the truth
     assert not np.array_equal(ref.data['odometry'], ref.data['ground_truth'])
     for mode in ('in-process', 'graph'):
-        rec = records[mode]
-        for topic in ref.data:
-            assert rec.data[topic].shape == ref.data[topic].shape, (mode, topic)
-            np.testing.assert_allclose(rec.stamps[topic], ref.stamps[topic], rtol=0,
-                                       atol=1e-9, err_msg=f'{mode} {topic}')
-            assert np.array_equal(rec.data[topic], ref.data[topic]), (mode, topic)
+        assert_same_record(records[mode], ref, mode)
 
 
 # --------------------------------------------------------------------------------------------

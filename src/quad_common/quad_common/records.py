@@ -42,10 +42,15 @@ class RunRecord:
 class RecordBuilder:
     """Appends rows per topic into flat float64 arrays, then freezes them into a RunRecord."""
 
-    def __init__(self, fields: dict[str, tuple[str, ...]] | None = None) -> None:
+    def __init__(self, fields: dict[str, tuple[str, ...]] | None = None,
+                 step: float | None = None) -> None:
         self.fields = dict(RECORD_FIELDS if fields is None else fields)
+        #: the time step of ``step_appender`` (stamps ``k * step``)
+        self.step = step
         self._stamps: dict[str, array] = {t: array('d') for t in self.fields}
         self._rows: dict[str, array] = {t: array('d') for t in self.fields}
+        #: topics whose steps so far are 0, 1, 2, ...: how many (their stamps are not stored)
+        self._on_grid: dict[str, int] = {}
 
     def appender(self, topic: str):
         """A fast ``add(t, row)`` bound to one topic (for hot loops)."""
@@ -62,12 +67,40 @@ class RecordBuilder:
         (one row per stamp)."""
         return self._stamps[topic].append, self._rows[topic].extend
 
+    def step_appender(self, topic: str) -> Callable[[int, Iterable[float]], None]:
+        """A fast ``add(k, row)`` of step ``k`` (stamp ``k * step``) bound to one topic.
+
+        While the topic's steps are 0, 1, 2, ... (every complete run) its stamps are only
+        counted, and ``build`` makes one array for all such topics: a reader holds 8 bytes of
+        stamps per step, not 8 per topic and step.  The first other step writes the stamps
+        out and continues as ``appender`` does; the stamps are the same floats either way.
+        """
+        if self.step is None:
+            raise ValueError('step_appender needs the builder made with step=dt')
+        step, on_grid = self.step, self._on_grid
+        stamps, rows = self._stamps[topic], self._rows[topic].extend
+        if not len(stamps):
+            on_grid.setdefault(topic, 0)
+
+        def add(k: int, row: Iterable[float]) -> None:
+            n = on_grid.get(topic)
+            if n is not None:
+                if k == n:
+                    on_grid[topic] = n + 1
+                    rows(row)
+                    return
+                del on_grid[topic]
+                stamps.extend(i * step for i in range(n))
+            stamps.append(k * step)
+            rows(row)
+        return add
+
     def add(self, topic: str, t: float, row: Sequence[float]) -> None:
         self._stamps[topic].append(t)
         self._rows[topic].extend(row)
 
     def count(self, topic: str) -> int:
-        return len(self._stamps[topic])
+        return self._on_grid.get(topic, 0) + len(self._stamps[topic])
 
     def build(self, meta: dict[str, Any] | None = None) -> RunRecord:
         """The record; the builder's buffers become its arrays without a copy (so the rows
@@ -81,8 +114,15 @@ class RecordBuilder:
         """
         rec = RunRecord(meta=dict(meta or {}))
         distinct: list[np.ndarray] = []
+        grids: dict[int, np.ndarray] = {}
         for topic, fields in self.fields.items():
-            stamps = np.frombuffer(self._stamps[topic], dtype=float)
+            n = self._on_grid.get(topic)
+            if n is None:
+                stamps = np.frombuffer(self._stamps[topic], dtype=float)
+            else:   # k * step for k = 0 .. n - 1: the same products as step_appender's
+                if n not in grids:
+                    grids[n] = np.arange(n, dtype=float) * float(self.step or 0.0)
+                stamps = grids[n]
             same = next((s for s in distinct if np.array_equal(s, stamps)), None)
             if same is None:
                 stamps.flags.writeable = False
@@ -96,4 +136,5 @@ class RecordBuilder:
             rec.data[topic] = rows
         self._stamps = {t: array('d') for t in self.fields}
         self._rows = {t: array('d') for t in self.fields}
+        self._on_grid = {}
         return rec

@@ -299,9 +299,9 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
             if src.topics[name] != topic.type:
                 raise BagError(f'topic {name} has type {src.topics[name]}, expected {topic.type}')
             wanted[name] = topic
-        builder = records.RecordBuilder()
+        builder = records.RecordBuilder(step=dt)
         decoders = {name: codecs.sink_decoder(t, dt) for name, t in wanted.items()}
-        adders = {name: builder.appender(t.key) for name, t in wanted.items()}
+        adders = {name: builder.step_appender(t.key) for name, t in wanted.items()}
         sequences = {name: StepSequence(last_step=last) for name in wanted}
         for name, _t_ns, raw in src.messages(set(wanted)):
             seq = sequences[name]
@@ -311,10 +311,10 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
                 seq.reject('malformed')
                 continue
             if seq.offer(k, raw, value):
-                adders[name](k * dt, value)
+                adders[name](k, value)
         for name, seq in sequences.items():   # messages after a gap, in step order
             for k, value in seq.finish():
-                adders[name](k * dt, value)
+                adders[name](k, value)
     finally:
         src.close()
 

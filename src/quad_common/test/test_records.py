@@ -1,0 +1,73 @@
+"""RecordBuilder: the record it builds is the same whichever way the rows were appended.
+
+``step_appender`` (stamps ``k * step``, counted while a topic's steps are 0, 1, 2, ...) must
+give exactly the stamps ``appender`` gives for ``t = k * step`` (bit for bit: the same IEEE
+products), share one stamps array between the topics it counted, and fall back to stored
+stamps at the first step that leaves the grid (a gap, as after a lost message).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from quad_common.records import RecordBuilder
+
+FIELDS = {'a': ('x',), 'b': ('x', 'y'), 'c': ('x',)}
+#: a step whose products k * dt are not exact in binary (0.01 is not a binary fraction)
+DT = 0.01
+
+
+def row(topic: str, k: int) -> tuple[float, ...]:
+    return tuple(float(k) * (i + 1) + 0.5 for i in range(len(FIELDS[topic])))
+
+
+def build(steps: dict[str, list[int]], by_step: bool):
+    b = RecordBuilder(FIELDS, step=DT)
+    adders = {t: (b.step_appender(t) if by_step else b.appender(t)) for t in FIELDS}
+    for t, ks in steps.items():
+        for k in ks:
+            adders[t](k if by_step else k * DT, row(t, k))
+    counts = {t: b.count(t) for t in FIELDS}
+    return b.build({'m': 1}), counts
+
+
+@pytest.mark.parametrize('steps', [
+    {'a': list(range(500)), 'b': list(range(500)), 'c': list(range(500))},   # complete run
+    {'a': list(range(500)), 'b': [0, 1, 2, 7, 8, 9], 'c': []},                  # a gap, empty
+    {'a': [3, 4, 5], 'b': list(range(10)) + [12], 'c': [0]},                    # off at once
+])
+def test_step_appender_builds_the_same_record_as_appender(steps):
+    by_step, n_step = build(steps, by_step=True)
+    by_time, n_time = build(steps, by_step=False)
+    assert n_step == n_time == {t: len(steps.get(t, [])) for t in FIELDS}
+    for t in FIELDS:
+        assert by_step.stamps[t].dtype == by_time.stamps[t].dtype == np.float64
+        assert np.array_equal(by_step.stamps[t], by_time.stamps[t]), t      # bit for bit
+        assert by_step.stamps[t].tobytes() == by_time.stamps[t].tobytes(), t
+        assert np.array_equal(by_step.data[t], by_time.data[t]), t
+        assert not by_step.stamps[t].flags.writeable
+    assert by_step.meta == {'m': 1}
+
+
+def test_counted_stamps_are_one_array_and_equal_k_dt():
+    rec, _ = build({t: list(range(1000)) for t in FIELDS}, by_step=True)
+    a, b, c = (rec.stamps[t] for t in FIELDS)
+    assert a is b is c                       # 8 bytes per step for all topics together
+    assert [float(v) for v in a] == [k * DT for k in range(1000)]
+
+
+def test_the_builder_starts_empty_again_after_build():
+    b = RecordBuilder(FIELDS, step=DT)
+    add = b.step_appender('a')
+    add(0, row('a', 0))
+    b.build()
+    assert b.count('a') == 0
+    add = b.step_appender('a')
+    for k in (0, 1):
+        add(k, row('a', k))
+    assert list(b.build().stamps['a']) == [0.0, DT]
+
+
+def test_step_appender_needs_a_step():
+    with pytest.raises(ValueError, match='step'):
+        RecordBuilder(FIELDS).step_appender('a')

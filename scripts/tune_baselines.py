@@ -506,7 +506,7 @@ def report(out: Path = DOC) -> Path:
         + ', '.join(f'({w:g}, {s})' for w, s in results[0]['tuning_cases'])
         + ' (seeds outside the study\'s, so the study evaluates every baseline out of sample).',
         '* **Budget**: on each tuning run, `force_effort` = sum |U1 R e3 - m g e3|^2 dt (the '
-        'net rotor force besides hovering; `scripts/tune_pid.py`\'s budget) and '
+        'net rotor force besides hovering; the former `scripts/tune_pid.py`\'s budget) and '
         '`moment_effort` = sum |U2| + |U3| + |U4| dt must not exceed the ESO-MPC\'s on the same '
         'run (`quad_analysis.study.budget_efforts`; ESO-MPC: force '
         + ', '.join(f'{b["force_effort"]:.3f}' for b in budgets) + ' N^2 s, moment '
@@ -530,8 +530,8 @@ def report(out: Path = DOC) -> Path:
                      + (f'{u["budget_ratio"]:.2f}x' if u['budget_ratio'] is not None else 'failed')
                      + f' | {r["runs"]} | {r["wall_time"]:.0f} |')
     lines += ['', '"Defaults" are the parameter defaults of the law when it was tuned. The '
-              '`pid` defaults are the gains of `scripts/tune_pid.py` (force budget only, '
-              '`docs/pid_tuning.md`); the `se3` and `indi` defaults are hand-set starting '
+              '`pid` defaults are the gains of the former `scripts/tune_pid.py` (force budget '
+              'only, `docs/pid_tuning.md`); the `se3` and `indi` defaults are hand-set starting '
               'values, and the tuned gains live in the presets.', '']
     head = ('| controller | W20 (m/s) | seed | rmse_3d_after_5s (m) | max_error_wind (m) | '
             'force effort (N^2 s, of budget) | moment effort (N m s, of budget) | max tilt (rad) '

@@ -15,6 +15,7 @@ import pytest
 from quad_analysis.metrics import compute_metrics
 from quad_bringup import inprocess, scenario
 from quad_common import graph
+from quad_ros.node_main import spin_until
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / 'examples' / 'pd_attitude_controller.py'
@@ -69,7 +70,7 @@ def test_the_example_attitude_controller_flies_the_paper_scenario(tmp_path, doma
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         plant = nodes[0]
-        ok = inprocess.spin_until(ex, lambda: collector.complete or plant.failure is not None,
+        ok = spin_until(ex, lambda: collector.complete or plant.failure is not None,
                                   240.0)
     finally:
         proc.kill()
@@ -128,7 +129,7 @@ def test_a_timer_driven_controller_hovers_the_free_running_plant(tmp_path, domai
     ex.add_node(pilot)
     plant = nodes[0]
     try:
-        ok = inprocess.spin_until(ex, lambda: plant.finished, 60.0)
+        ok = spin_until(ex, lambda: plant.finished, 60.0)
         steps = plant.expected_step
     finally:
         _close(ctx, nodes, ex)
@@ -168,7 +169,7 @@ def test_gains_change_at_run_time_from_the_next_step_and_constants_stay(tmp_path
     nodes.append(client_node)
     ex.add_node(client_node)
     try:
-        assert inprocess.spin_until(ex, lambda: plant.expected_step >= 150, 60.0)
+        assert spin_until(ex, lambda: plant.expected_step >= 150, 60.0)
         results = []
         for name in ('position_controller', 'attitude_controller'):
             client = AsyncParameterClient(client_node, f'/quad/{name}')
@@ -176,10 +177,10 @@ def test_gains_change_at_run_time_from_the_next_step_and_constants_stay(tmp_path
             results.append(client.set_parameters([Parameter('eso_enabled', value=False)]))
         mass = AsyncParameterClient(client_node, '/quad/position_controller').set_parameters(
             [Parameter('mass', value=1.0)])
-        assert inprocess.spin_until(
+        assert spin_until(
             ex, lambda: all(f.done() for f in (*results, mass)), 10.0)
         changed_at = plant.expected_step
-        assert inprocess.spin_until(ex, lambda: recorder.finished, 60.0)
+        assert spin_until(ex, lambda: recorder.finished, 60.0)
     finally:
         recorder.close()
         _close(ctx, nodes, ex)

@@ -21,6 +21,7 @@ import yaml
 
 from quad_bringup import inprocess, loop, scenario
 from quad_common import graph, topics
+from quad_ros.node_main import spin_until
 
 DURATION = 2.0
 DT = 0.01
@@ -85,7 +86,7 @@ def test_visualizer_in_the_graph_and_the_bag_shows_the_vehicle(tmp_path, domain_
                         and rec.counts.get('/quad/viz/markers') == FRAMES
                         and rec.counts.get('/quad/viz/reference_path') == FRAMES
                         and len(got['markers']) > 0)
-        assert inprocess.spin_until(ex, done, 120.0), (viz.published, rec.counts)
+        assert spin_until(ex, done, 120.0), (viz.published, rec.counts)
         assert viz.last_frame == LAST and viz.frames.dropped == 0
         assert all(not s.skipped for s in viz.sequences.values())
     finally:

@@ -10,7 +10,6 @@ the recorder's part in the start-up and the back-pressure: it says ``recorder`` 
 """
 from __future__ import annotations
 
-import time
 from typing import Any, Callable, Sequence
 
 from rclpy.clock import Clock, ClockType
@@ -148,32 +147,6 @@ class ClockMonitor(Node):
     @property
     def sim_time(self) -> float:
         return max(self.next - 1, 0) * self.dt
-
-
-#: Events handled between two checks of ``done`` and ``tick`` (about one lockstep round:
-#: the graph delivers ~30 events per step, so the checks cost once per round, not per event).
-EVENTS_PER_CHECK = 16
-
-
-def spin_until(executor: Any, done: Callable[[], bool], timeout: float,
-               tick: Callable[[], None] | None = None) -> bool:
-    """Spin ``executor`` until ``done()``; False on wall-clock ``timeout``.
-
-    After one event (waiting up to 50 ms for it) the ones already queued are handled
-    without waiting, up to ``EVENTS_PER_CHECK``, before ``done`` is asked again.
-    """
-    deadline = time.monotonic() + timeout
-    spin_once = executor.spin_once
-    more = range(EVENTS_PER_CHECK - 1)
-    while not done():
-        if time.monotonic() > deadline:
-            return False
-        spin_once(timeout_sec=0.05)
-        for _ in more:
-            spin_once(timeout_sec=0.0)
-        if tick is not None:
-            tick()
-    return True
 
 
 def build_nodes(params_file: str, context: Any, names: Sequence[str] | None = None,

@@ -635,7 +635,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
-    from quad_ros.node_main import make_executor
+    from quad_ros.node_main import make_executor, spin_until
 
     from . import inprocess
 
@@ -679,7 +679,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         for n in nodes:
             executor.add_node(n)
         failed = lambda: plant is not None and plant.failure is not None  # noqa: E731
-        ok = inprocess.spin_until(executor, lambda: failed() or finished(),
+        ok = spin_until(executor, lambda: failed() or finished(),
                                   timeout, lambda: progress.show(monitor.sim_time))
         if not ok:
             raise LaunchError(f'timeout: the run did not reach its end within {timeout:g} s '
@@ -692,7 +692,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
                     q.next >= ran for q in recorder.sequences.values())
             else:
                 arrived = lambda: collector.steps_done() >= ran  # noqa: E731
-            inprocess.spin_until(executor, arrived, 5.0)
+            spin_until(executor, arrived, 5.0)
     finally:
         with INTERRUPTS.deferred():
             for n in nodes:

@@ -34,7 +34,7 @@ from quad_recording.testing import (  # noqa: E402
     make_messages,
 )
 from quad_ros.lockstep import message_class  # noqa: E402
-from quad_ros.node_main import make_executor  # noqa: E402
+from quad_ros.node_main import make_executor, spin_until  # noqa: E402
 from quad_ros.qos import publisher_qos  # noqa: E402
 from quad_ros.ros_params import InvalidParametersExit  # noqa: E402
 
@@ -76,15 +76,6 @@ def ros_context():
     rclpy.try_shutdown(context=ctx)
 
 
-def _spin_until(executor, cond, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while not cond():
-        if time.monotonic() > deadline:
-            return False
-        executor.spin_once(timeout_sec=0.01)
-    return True
-
-
 def _publishers(node: Node, names):
     pubs = {}
     for name in names:
@@ -109,14 +100,14 @@ def test_in_process_records_every_message_exactly(ros_context, tmp_path):
     ex.add_node(rec)
     ex.add_node(pub)
     try:
-        assert _spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs.values()),
+        assert spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs.values()),
                            15.0), 'discovery'
         steps = 200
         for k in range(steps):
             for name, msg in make_messages(k).items():
                 pubs[name].publish(msg)
-        assert _spin_until(ex, lambda: rec.finished, 30.0), rec.counts
-        assert _spin_until(ex, lambda: min(_graph_counts(rec.counts).values()) >= steps, 10.0), \
+        assert spin_until(ex, lambda: rec.finished, 30.0), rec.counts
+        assert spin_until(ex, lambda: min(_graph_counts(rec.counts).values()) >= steps, 10.0), \
             rec.counts
         ok = rec.set_parameters([Parameter('run_json', value='{"wall_time": 1.5}')])
         assert ok[0].successful
@@ -153,14 +144,14 @@ def test_selected_topics_only(ros_context, tmp_path):
     ex.add_node(rec)
     ex.add_node(pub)
     try:
-        assert _spin_until(ex, lambda: all(pubs[n].get_subscription_count()
+        assert spin_until(ex, lambda: all(pubs[n].get_subscription_count()
                                            for n in ('odometry', 'control', 'clock')), 15.0)
         assert pubs['reference'].get_subscription_count() == 0
         for k in range(200):
             for name, msg in make_messages(k).items():
                 if name in pubs:
                     pubs[name].publish(msg)
-        assert _spin_until(ex, lambda: min(_graph_counts(rec.counts).values()) >= 200, 20.0), \
+        assert spin_until(ex, lambda: min(_graph_counts(rec.counts).values()) >= 200, 20.0), \
             rec.counts
         assert not rec.finished  # stop_after = 0: never
     finally:
@@ -188,7 +179,7 @@ def test_late_recorder_gets_the_history(ros_context, tmp_path):
     ex.add_node(rec)
     ex.add_node(pub)
     try:
-        assert _spin_until(ex, lambda: rec.finished, 20.0), rec.counts
+        assert spin_until(ex, lambda: rec.finished, 20.0), rec.counts
     finally:
         rec.destroy_node()
         pub.destroy_node()
@@ -260,7 +251,7 @@ def _publish_to_process(domain: int, n: int, names=('odometry', 'rotor_speeds', 
         pubs = _publishers(node, names)
         ex = make_executor(context=ctx)
         ex.add_node(node)
-        assert _spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs.values()),
+        assert spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs.values()),
                            timeout), 'recorder never subscribed'
         for k in range(n):
             for name, msg in make_messages(k).items():

@@ -180,7 +180,6 @@ def test_recorder_writes_one_tf_per_ground_truth_step_and_the_visualizer_topics(
     """The recorder (every topic) fed 50 ground-truth steps and a stale repeat, plus a stand-in
     visualizer: /tf holds one transform per step at the recorded pose, the visualizer's topics
     enter the bag with their offered QoS, at their header stamps."""
-    import time
 
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -194,7 +193,7 @@ def test_recorder_writes_one_tf_per_ground_truth_step_and_the_visualizer_topics(
 
     from quad_recording.recorder_node import RecorderNode
     from quad_recording.testing import make_messages, step_values
-    from quad_ros.node_main import make_executor
+    from quad_ros.node_main import make_executor, spin_until
     from quad_ros.qos import VISUALIZATION_DEPTH, publisher_qos, visualization_qos
 
     ctx = Context()
@@ -213,13 +212,7 @@ def test_recorder_writes_one_tf_per_ground_truth_step_and_the_visualizer_topics(
         for n in nodes:
             ex.add_node(n)
 
-        def spin_until(cond, timeout):
-            deadline = time.monotonic() + timeout
-            while not cond() and time.monotonic() < deadline:
-                ex.spin_once(timeout_sec=0.01)
-            return cond()
-
-        assert spin_until(lambda: gt.get_subscription_count() and
+        assert spin_until(ex, lambda: gt.get_subscription_count() and
                           path_pub.get_subscription_count() and
                           marker_pub.get_subscription_count(), 15.0), 'discovery'
         assert '/quad/viz/path' not in rec.counts      # enters the bag with its first message
@@ -234,7 +227,7 @@ def test_recorder_writes_one_tf_per_ground_truth_step_and_the_visualizer_topics(
         marker.header.stamp.nanosec = 200_000_000
         path_pub.publish(path)
         marker_pub.publish(MarkerArray(markers=[marker]))
-        assert spin_until(lambda: rec.counts.get('/quad/ground_truth/odometry') == 51
+        assert spin_until(ex, lambda: rec.counts.get('/quad/ground_truth/odometry') == 51
                           and rec.counts.get('/quad/viz/markers') == 1, 15.0), rec.counts
         assert rec.frames.tf.written == 50 and rec.frames.tf.skipped == {'not_after_last': 1}
     finally:

@@ -52,6 +52,32 @@ def make_executor(kind: str | None = None, context: Any = None):
     raise ValueError(f"unknown executor {kind!r} (allowed 'events', 'single')")
 
 
+#: Events handled between two checks of ``done`` and ``tick`` (about one lockstep round:
+#: the graph delivers ~30 events per step, so the checks cost once per round, not per event).
+EVENTS_PER_CHECK = 16
+
+
+def spin_until(executor: Any, done: Callable[[], bool], timeout: float,
+               tick: Callable[[], None] | None = None) -> bool:
+    """Spin ``executor`` until ``done()``; False on wall-clock ``timeout``.
+
+    After one event (waiting up to 50 ms for it) the ones already queued are handled
+    without waiting, up to ``EVENTS_PER_CHECK``, before ``done`` is asked again.
+    """
+    deadline = time.monotonic() + timeout
+    spin_once = executor.spin_once
+    more = range(EVENTS_PER_CHECK - 1)
+    while not done():
+        if time.monotonic() > deadline:
+            return False
+        spin_once(timeout_sec=0.05)
+        for _ in more:
+            spin_once(timeout_sec=0.0)
+        if tick is not None:
+            tick()
+    return True
+
+
 class StopFlag:
     """Set by the stop signals; checked between ``spin_once`` calls."""
 

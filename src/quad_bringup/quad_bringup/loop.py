@@ -11,7 +11,7 @@ of a graph run.
 from __future__ import annotations
 
 import time
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 from quad_common import graph, topics
 from quad_common.measurement import input_view
@@ -26,38 +26,43 @@ def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None 
     plant = cores[source.name]
     dt = params[source.name]['time_step']
     n = plant.last_step
-    rec = RecordBuilder()
-    # The call plan, made once: per node in step order its step and (input key, view) pairs;
-    # per step topic the record's two appends.
-    plan: list[tuple[Callable, tuple[tuple[str, Callable[[Any], Any] | None], ...]]] = [
-        (cores[spec.name].step, tuple((t.key, input_view(t.type)) for t in spec.inputs))
-        for spec in graph.STEP_ORDER]
-    sinks = [(t.key, *rec.sinks(t.key)) for t in topics.STEP_TOPICS]
+    rec = RecordBuilder(step=dt)
+    # The call plan, made once.  A value read through a view (an odometry as a Measurement)
+    # is viewed once, when it is produced, and kept beside it under (key, 'viewed'); its
+    # consumers read that: the same function of the same floats, as each node computes it
+    # from the bytes.
+    views = {t.key: view for spec in graph.STEP_ORDER for t in spec.inputs
+             if (view := input_view(t.type)) is not None}
+
+    def viewed(keys: Iterable[str]) -> tuple[tuple[str, Any, Callable[[Any], Any]], ...]:
+        return tuple((key, (key, 'viewed'), views[key]) for key in keys if key in views)
+
+    lead_views = viewed(t.key for t in source.lead_outputs)
+    plan = [(cores[spec.name].step,
+             tuple((t.key, (t.key, 'viewed') if t.key in views else t.key) for t in spec.inputs),
+             viewed(t.key for t in spec.outputs)) for spec in graph.STEP_ORDER]
+    # one row per step and topic; the stamps k dt are made by build (the same products)
+    sinks = [(t.key, *rec.grid_rows(t.key)) for t in topics.STEP_TOPICS]
     lead = plant.lead
     failure = None
     start = time.perf_counter()
     for k in range(n + 1):
-        t = k * dt
-        values: dict[str, Any] = dict(lead(k))
-        # one view per value and step, shared by its consumers: the same function of the same
-        # floats, as each node computes it from the bytes (the identity sensor's odometry is
-        # its ground truth, the very row)
-        viewed: dict[tuple[int, Any], Any] = {}
-        for step, inputs in plan:
-            given = {}
-            for key, view in inputs:
-                value = values[key]
-                if view is not None:
-                    memo = (id(value), view)
-                    seen = viewed.get(memo)
-                    if seen is None:
-                        seen = viewed[memo] = view(value)
-                    value = seen
-                given[key] = value
-            values.update(step(k, given))
-        for key, stamp, row in sinks:
-            stamp(t)
-            row(values[key])
+        values: dict[Any, Any] = dict(lead(k))
+        # one view per value: the identity sensor's odometry is its ground truth, the very
+        # row, and is viewed once
+        last = last_view = last_viewed = None
+        for key, to, view in lead_views:
+            value = values[key]
+            if value is not last or view is not last_view:
+                last, last_view, last_viewed = value, view, view(value)
+            values[to] = last_viewed
+        for step, keys, output_views in plan:
+            out = step(k, {key: values[source_key] for key, source_key in keys})
+            values.update(out)
+            for key, to, view in output_views:
+                values[to] = view(out[key])
+        for key, write, pack in sinks:
+            write(pack(*values[key]))
         if plant.failure is not None:
             failure = plant.failure
             break

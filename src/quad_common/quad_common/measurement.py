@@ -6,8 +6,7 @@ Odometry fields, ``samples.OdometryRow``), so they see bit-identical inputs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, NamedTuple, Sequence
 
 from .layouts import MessageError
 from .topics import ODOMETRY_TYPE
@@ -17,9 +16,10 @@ from .topics import ODOMETRY_TYPE
 QUATERNION_NORM_TOLERANCE = 1e-6
 
 
-@dataclass(frozen=True)
-class Measurement:
-    """Vehicle state as the controllers use it (world position/velocity, ZYX Euler angles)."""
+class Measurement(NamedTuple):
+    """Vehicle state as the controllers use it (world position/velocity, ZYX Euler angles).
+
+    A NamedTuple (immutable, made once per odometry message and step)."""
 
     position: tuple[float, float, float]
     velocity: tuple[float, float, float]        # world frame
@@ -35,9 +35,12 @@ def measure(row: Sequence[float]) -> Measurement:
     """Convert an odometry row; raise MessageError for non-finite or non-unit input."""
     if len(row) != 13:
         raise MessageError(f'odometry row has {len(row)} values, expected 13')
-    for v in row:
-        if not math.isfinite(v):
-            raise MessageError(f'odometry has a non-finite value ({v})')
+    # a non-finite value makes the sum inf or nan; only then is each value tested (a sum
+    # that overflows from finite values passes, as each of them does)
+    if not math.isfinite(sum(row)):
+        for v in row:
+            if not math.isfinite(v):
+                raise MessageError(f'odometry has a non-finite value ({v})')
     x, y, z, qx, qy, qz, qw, vbx, vby, vbz, p, q, r = row
     norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
@@ -62,9 +65,11 @@ def measure(row: Sequence[float]) -> Measurement:
     pitch_rate = cr * q - sr * r
     yaw_rate = (sr * q + cr * r) / cp
     # finite inputs of absurd size (or rates at gimbal lock) can overflow what is derived
-    for v in (*velocity, roll_rate, pitch_rate, yaw_rate):
-        if not math.isfinite(v):
-            raise MessageError(f'odometry velocity or rates too large: derived value {v}')
+    if not math.isfinite(velocity[0] + velocity[1] + velocity[2] + roll_rate + pitch_rate
+                         + yaw_rate):
+        for v in (*velocity, roll_rate, pitch_rate, yaw_rate):
+            if not math.isfinite(v):
+                raise MessageError(f'odometry velocity or rates too large: derived value {v}')
     return Measurement((x, y, z), velocity, (roll, pitch, yaw), (roll_rate, pitch_rate, yaw_rate),
                        (p, q, r), (r02, r12, r22),
                        (r00, r01, r02, r10, r11, r12, r20, r21, r22))

@@ -9,6 +9,7 @@ number), not as Python tuples.  No ROS import.
 """
 from __future__ import annotations
 
+import struct
 from array import array
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Sequence
@@ -49,23 +50,30 @@ class RecordBuilder:
         self.step = step
         self._stamps: dict[str, array] = {t: array('d') for t in self.fields}
         self._rows: dict[str, array] = {t: array('d') for t in self.fields}
+        #: per topic, a row's floats as native float64 bytes: packing a tuple and appending
+        #: the bytes is about 3x faster than ``array.extend`` of the tuple, element by element
+        self._packers: dict[str, Callable[..., bytes]] = {
+            t: struct.Struct(f'{len(f)}d').pack for t, f in self.fields.items()}
         #: topics whose steps so far are 0, 1, 2, ...: how many (their stamps are not stored)
         self._on_grid: dict[str, int] = {}
+        #: topics filled by ``grid_rows``: one row per step 0, 1, 2, ..., stamps never stored
+        self._grid_rows: set[str] = set()
+
+    def _stamped(self, topic: str) -> None:
+        """Refuse a stamped appender on a ``grid_rows`` topic (its rows have no stamps)."""
+        if topic in self._grid_rows:
+            raise ValueError(f'{topic} is filled by grid_rows')
 
     def appender(self, topic: str):
         """A fast ``add(t, row)`` bound to one topic (for hot loops)."""
-        stamps, rows = self._stamps[topic].append, self._rows[topic].extend
+        self._stamped(topic)
+        stamps, rows, pack = (self._stamps[topic].append, self._rows[topic].frombytes,
+                              self._packers[topic])
 
         def add(t: float, row: Sequence[float]) -> None:
             stamps(t)
-            rows(row)
+            rows(pack(*row))
         return add
-
-    def sinks(self, topic: str) -> tuple[Callable[[float], None],
-                                         Callable[[Iterable[float]], None]]:
-        """``(append_stamp, extend_rows)`` of one topic, for loops that call them directly
-        (one row per stamp)."""
-        return self._stamps[topic].append, self._rows[topic].extend
 
     def step_appender(self, topic: str) -> Callable[[int, Iterable[float]], None]:
         """A fast ``add(k, row)`` of step ``k`` (stamp ``k * step``) bound to one topic.
@@ -77,8 +85,9 @@ class RecordBuilder:
         """
         if self.step is None:
             raise ValueError('step_appender needs the builder made with step=dt')
+        self._stamped(topic)
         step, on_grid = self.step, self._on_grid
-        stamps, rows = self._stamps[topic], self._rows[topic].extend
+        stamps, rows, pack = self._stamps[topic], self._rows[topic].frombytes, self._packers[topic]
         if not len(stamps):
             on_grid.setdefault(topic, 0)
 
@@ -87,19 +96,35 @@ class RecordBuilder:
             if n is not None:
                 if k == n:
                     on_grid[topic] = n + 1
-                    rows(row)
+                    rows(pack(*row))
                     return
                 del on_grid[topic]
                 stamps.extend(i * step for i in range(n))
             stamps.append(k * step)
-            rows(row)
+            rows(pack(*row))
         return add
 
+    def grid_rows(self, topic: str) -> tuple[Callable[[bytes], None], Callable[..., bytes]]:
+        """``(write, pack)`` of a topic whose rows are the steps 0, 1, 2, ... in order, with
+        no gap (the no-ROS loop), which calls ``write(pack(*row))`` per step (no wrapper call
+        in between): nothing but the row is stored per step, and ``build`` makes its stamps
+        ``k * step`` from the row count (the same products as ``step_appender``'s)."""
+        if self.step is None:
+            raise ValueError('grid_rows needs the builder made with step=dt')
+        if self.count(topic):
+            raise ValueError(f'grid_rows: {topic} already has rows')
+        self._on_grid.pop(topic, None)
+        self._grid_rows.add(topic)
+        return self._rows[topic].frombytes, self._packers[topic]
+
     def add(self, topic: str, t: float, row: Sequence[float]) -> None:
+        self._stamped(topic)
         self._stamps[topic].append(t)
-        self._rows[topic].extend(row)
+        self._rows[topic].frombytes(self._packers[topic](*row))
 
     def count(self, topic: str) -> int:
+        if topic in self._grid_rows:
+            return len(self._rows[topic]) // len(self.fields[topic])
         return self._on_grid.get(topic, 0) + len(self._stamps[topic])
 
     def build(self, meta: dict[str, Any] | None = None) -> RunRecord:
@@ -116,7 +141,8 @@ class RecordBuilder:
         distinct: list[np.ndarray] = []
         grids: dict[int, np.ndarray] = {}
         for topic, fields in self.fields.items():
-            n = self._on_grid.get(topic)
+            n = (len(self._rows[topic]) // len(fields) if topic in self._grid_rows
+                 else self._on_grid.get(topic))
             if n is None:
                 stamps = np.frombuffer(self._stamps[topic], dtype=float)
             else:   # k * step for k = 0 .. n - 1: the same products as step_appender's
@@ -137,4 +163,5 @@ class RecordBuilder:
         self._stamps = {t: array('d') for t in self.fields}
         self._rows = {t: array('d') for t in self.fields}
         self._on_grid = {}
+        self._grid_rows = set()
         return rec

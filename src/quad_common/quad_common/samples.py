@@ -59,7 +59,7 @@ class ControlInput(NamedTuple):
     @classmethod
     def from_wrench(cls, row: WrenchRow | tuple) -> 'ControlInput':
         """Inverse of :meth:`wrench` (the force's x and y are not inputs of this model)."""
-        return cls(row[2], row[3], row[4], row[5])
+        return cls._make(row[2:6])
 
 
 class ReferenceSample(NamedTuple):

@@ -68,6 +68,38 @@ def test_the_builder_starts_empty_again_after_build():
     assert list(b.build().stamps['a']) == [0.0, DT]
 
 
+@pytest.mark.parametrize('steps', [0, 1, 500])
+def test_grid_rows_builds_the_same_record_as_appender(steps):
+    # grid_rows stores only the rows (the no-ROS loop): build must make the stamps k * DT of
+    # the row count, bit for bit those of appender given t = k * DT, and share them
+    by_grid = RecordBuilder(FIELDS, step=DT)
+    sinks = {t: by_grid.grid_rows(t) for t in FIELDS}
+    for k in range(steps):
+        for t, (write, pack) in sinks.items():
+            write(pack(*row(t, k)))
+    assert {t: by_grid.count(t) for t in FIELDS} == dict.fromkeys(FIELDS, steps)
+    by_time, _ = build(dict.fromkeys(FIELDS, list(range(steps))), by_step=False)
+    rec = by_grid.build()
+    for t in FIELDS:
+        assert rec.stamps[t].tobytes() == by_time.stamps[t].tobytes(), t
+        assert np.array_equal(rec.data[t], by_time.data[t]), t
+    assert rec.stamps['a'] is rec.stamps['b'] is rec.stamps['c']
+
+
+def test_grid_rows_refuses_a_stamped_appender_and_rows_of_the_wrong_width():
+    b = RecordBuilder(FIELDS, step=DT)
+    write, pack = b.grid_rows('b')
+    with pytest.raises(ValueError, match='grid_rows'):
+        b.appender('b')
+    with pytest.raises(ValueError, match='grid_rows'):
+        b.step_appender('b')
+    with pytest.raises(Exception, match='2'):      # struct.error: pack expected 2 items
+        write(pack(1.0, 2.0, 3.0))
+    b.appender('a')(0.0, row('a', 0))
+    with pytest.raises(ValueError, match='already has rows'):
+        b.grid_rows('a')
+
+
 def test_step_appender_needs_a_step():
     with pytest.raises(ValueError, match='step'):
         RecordBuilder(FIELDS).step_appender('a')

@@ -74,6 +74,10 @@ class LinearMPC:
                             for i in range(nu * m)) for j in range(m)]
         # (lam_i, c_i0, ..., c_i(n-1)) of the first input, for the unrolled hot path
         self._terms = tuple((lam, *row) for lam, row in zip(self._lam, self._rows[0]))
+        # the same with the divisor of b = 1 (the attitude MPCs): b^2 lam + 1 as computed per
+        # call, (1.0 * 1.0) * lam + 1.0, made once
+        self._unit_terms = tuple(((1.0 * 1.0) * lam + 1.0, *row)
+                                 for lam, row in zip(self._lam, self._rows[0]))
 
     def dense_sequence(self, x: Sequence[float], b: float = 1.0) -> np.ndarray:
         """Whole optimal input sequence by an explicit solve (reference implementation)."""
@@ -96,9 +100,14 @@ class LinearMPC:
         the generic loop (``((0.0 + c0 x0) + c1 x1) + c2 x2``), so the result is bit for bit
         the same.
         """
-        bb = b * b
         total = 0.0
         n = len(x)
+        if b == 1.0 and n == 2 and self.n == 2:     # -b * total = -total
+            x0, x1 = x
+            for div, c0, c1 in self._unit_terms:
+                total += (0.0 + c0 * x0 + c1 * x1) / div
+            return -total
+        bb = b * b
         if n == 3 and self.n == 3:
             x0, x1, x2 = x
             for lam, c0, c1, c2 in self._terms:

@@ -99,8 +99,6 @@ def test_eso_mpc_position_law_with_no_thrust_asks_for_level_attitude(params, sol
     # eq 15 / eq 24 would divide by U1 = 0 (the ZeroDivisionError seen under GNSS noise).
     # With no thrust there is no direction to steer: level attitude (roll = pitch = 0), the
     # reference yaw, U1 = min_thrust; the same measurement 1 m below gives a tilt and thrust.
-    import dataclasses
-
     from quad_common.samples import ReferenceSample
     from quad_control.laws.eso_mpc import EsoMpcPositionLaw
     law = EsoMpcPositionLaw({**params['position_controller'], 'mpc_solver': solver})
@@ -109,7 +107,7 @@ def test_eso_mpc_position_law_with_no_thrust_asks_for_level_attitude(params, sol
                        (0.0, 0.0, 0.0), (0.0, 0.0, 1.0))
     out = law.step(high, ref, (0.0, 0.0, 0.0))
     assert out.thrust == 0.0 and out.roll == 0.0 and out.pitch == 0.0 and out.yaw == 0.3
-    low = dataclasses.replace(high, position=(0.5, 0.0, 2.0), velocity=(0.0, 0.0, 0.0))
+    low = high._replace(position=(0.5, 0.0, 2.0), velocity=(0.0, 0.0, 0.0))
     out = EsoMpcPositionLaw({**params['position_controller'], 'mpc_solver': solver}).step(
         low, ref, (0.0, 0.0, 0.0))
     assert out.thrust > 0.0 and (out.roll != 0.0 or out.pitch != 0.0)

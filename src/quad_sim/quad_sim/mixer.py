@@ -29,5 +29,7 @@ def inverse(lam: float, mu: float, arm: float, w_max_sq: float,
     odd = 0.5 * (total - yaw)   # s1 + s3
     even = 0.5 * (total + yaw)  # s2 + s4
     raw = (0.5 * (odd - pitch), 0.5 * (even - roll), 0.5 * (odd + pitch), 0.5 * (even + roll))
-    out = tuple(min(max(s, 0.0), w_max_sq) for s in raw)
-    return out, out != raw  # type: ignore[return-value]
+    s1, s2, s3, s4 = raw
+    out = (min(max(s1, 0.0), w_max_sq), min(max(s2, 0.0), w_max_sq),
+           min(max(s3, 0.0), w_max_sq), min(max(s4, 0.0), w_max_sq))
+    return out, out != raw

@@ -28,9 +28,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, NamedTuple, Sequence
 
 from quad_common.rotations import quaternion_wxyz_from_euler, rotation_from_quaternion_wxyz
+from quad_common.samples import OdometryRow, RotorSpeeds, WrenchRow
 
 from . import mixer
 from .aerodynamics import parasitic_drag, rotor_drag, rotor_wind_effect
@@ -100,15 +101,14 @@ class PlantConfig:
                    motor_slew_limit=float(values.get('motor_slew_limit', 0.0)))
 
 
-@dataclass(frozen=True)
-class StepReport:
+class StepReport(NamedTuple):
     """What the plant applied over one step (stamped with the step's start time).
 
     ``rotor_speeds`` are the actual speeds at the step's start (with motor dynamics they lag
     the command; without, they are the command); ``saturated`` says whether the mixer
     clamped this step's command.  The force and torque are the aerodynamic disturbance at
     the step's start: the rotor-level wind effect plus every drag term (force) and the wind
-    torque plus the rotor-drag moment (torque).
+    torque plus the rotor-drag moment (torque).  A NamedTuple: the plant makes one per step.
     """
 
     rotor_speeds: tuple[float, float, float, float]
@@ -116,13 +116,13 @@ class StepReport:
     wind_force_body: tuple[float, float, float]   # wind + drag force in base_link, N
     wind_torque: tuple[float, float, float]       # wind + rotor-drag torque in base_link, N m
 
-    def wrench_row(self) -> tuple[float, ...]:
+    def wrench_row(self) -> WrenchRow:
         """The published wind wrench: force then torque, base_link."""
-        return (*self.wind_force_body, *self.wind_torque)
+        return WrenchRow._make((*self.wind_force_body, *self.wind_torque))
 
-    def rotor_row(self) -> tuple[float, ...]:
+    def rotor_row(self) -> RotorSpeeds:
         """The published rotor speeds and the saturation flag (1.0 when saturated)."""
-        return (*self.rotor_speeds, 1.0 if self.saturated else 0.0)
+        return RotorSpeeds._make((*self.rotor_speeds, 1.0 if self.saturated else 0.0))
 
 
 def motor_response(w0: float, w_cmd: float, dt: float, tau: float, slew: float) -> float:
@@ -158,6 +158,76 @@ def step_count(duration: float, dt: float) -> int:
     return int(round(duration / dt))
 
 
+def _dynamics(config: PlantConfig) -> Callable[..., tuple[State, tuple]]:
+    """The right-hand side of SPEC section 2 (and 11) for ``config``, as a function.
+
+    ``rhs(state, wind, thrusts, w_sq, u, gyro, speeds=None)`` returns ``(derivative, aero)``:
+    the state derivative and what the air does at ``state``, ``aero = (wind thrust sum, wind
+    torques, drag force)`` in base_link (the step's report uses it at the step's start).
+    ``speeds`` (sqrt(w_sq) if not given) is needed by the rotor drag.  It runs at each of the
+    four RK4 stages, so every constant is bound here once instead of being looked up on the
+    config per call, and the aerodynamics are computed inline, in one call per stage.
+    """
+    v = config.vehicle
+    rho_area2 = 2.0 * v.air_density * v.rotor_area
+    k_wind, mu, arm = v.wind_torque_coefficient, v.torque_coefficient, v.arm_length
+    rotor_aero = config.rotor_aero_enabled
+    dx, dy, dz = config.drag_coefficients
+    horizontal = config.horizontal_aero    # SPEC section 11; skipped entirely when all are 0
+    k_rotor_drag = config.rotor_drag_coefficient
+    parasitic = config.parasitic_drag_coefficients
+    mass, gravity = v.mass, v.gravity
+    ix, iy, iz = v.inertia_xx, v.inertia_yy, v.inertia_zz
+    # the inertia differences of the Euler equations, as evaluated first in (iy - iz) * q * r
+    iy_iz, iz_ix, ix_iy = iy - iz, iz - ix, ix - iy
+
+    def rhs(state: Sequence[float], wind: Sequence[float], thrusts, w_sq, u, gyro,
+            speeds=None) -> tuple[State, tuple]:
+        _, _, _, vx, vy, vz, qw, qx, qy, qz, p, q, r = state
+        R = rotation_from_quaternion_wxyz(qw, qx, qy, qz)
+        # the air velocity relative to the vehicle in base_link: R^T (v_wind - v)
+        dvx, dvy, dvz = wind[0] - vx, wind[1] - vy, wind[2] - vz
+        air = (R[0] * dvx + R[3] * dvy + R[6] * dvz,
+               R[1] * dvx + R[4] * dvy + R[7] * dvz,
+               R[2] * dvx + R[5] * dvy + R[8] * dvz)
+        if rotor_aero:
+            fw, twx, twy, twz = rotor_wind_effect(rho_area2, k_wind, mu, arm, air, (p, q, r),
+                                                  thrusts, w_sq)
+        else:
+            fw = twx = twy = twz = 0.0
+        # F_drag = -R D R^T (v - v_wind) = R D air  (SPEC section 2, optional)
+        fdx, fdy, fdz = dx * air[0], dy * air[1], dz * air[2]
+        if horizontal:
+            if k_rotor_drag != 0.0:
+                if speeds is None:
+                    speeds = tuple(math.sqrt(s) for s in w_sq)
+                hx, hy, hz_moment = rotor_drag(k_rotor_drag, arm, air, (p, q, r), speeds)
+                fdx += hx
+                fdy += hy
+                twz += hz_moment
+            px, py, pz = parasitic_drag(parasitic, air)
+            fdx += px
+            fdy += py
+            fdz += pz
+        f_axial = u[0] + fw + fdz
+        ax = (R[0] * fdx + R[1] * fdy + R[2] * f_axial) / mass
+        ay = (R[3] * fdx + R[4] * fdy + R[5] * f_axial) / mass
+        az = (R[6] * fdx + R[7] * fdy + R[8] * f_axial) / mass - gravity
+        # I eta' = -eta x (I eta) + Ip (eta x [0, 0, wT]) + tau + tau_w  (SPEC section 2)
+        dp = (iy_iz * q * r + gyro * q + u[1] + twx) / ix
+        dq = (iz_ix * p * r - gyro * p + u[2] + twy) / iy
+        dr = (ix_iy * p * q + u[3] + twz) / iz
+        # q' = 1/2 q (x) [0, p, q, r]
+        dqw = 0.5 * (-qx * p - qy * q - qz * r)
+        dqx = 0.5 * (qw * p + qy * r - qz * q)
+        dqy = 0.5 * (qw * q + qz * p - qx * r)
+        dqz = 0.5 * (qw * r + qx * q - qy * p)
+        return ((vx, vy, vz, ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr),
+                (fw, (twx, twy, twz), (fdx, fdy, fdz)))
+
+    return rhs
+
+
 class PlantError(RuntimeError):
     """The vehicle crashed or the state diverged; the message says when and why."""
 
@@ -168,13 +238,14 @@ class Plant:
     def __init__(self, config: PlantConfig) -> None:
         self.config = config
         v = config.vehicle
-        self._rho_area2 = 2.0 * v.air_density * v.rotor_area
         self._w_max_sq = config.max_rotor_speed ** 2
-        self._horizontal_aero = config.horizontal_aero
         self._motor_dynamics = config.motor_dynamics
         tau, h = config.motor_time_constant, config.time_step
         # exp(-dt / tau) over a whole and a half step (the no-slew-limit fast path)
         self._decay = (math.exp(-h / tau), math.exp(-(0.5 * h) / tau)) if tau > 0.0 else (0.0, 0.0)
+        self._rhs = _dynamics(config)
+        self._mixer_constants = (v.thrust_coefficient, v.torque_coefficient, v.arm_length)
+        self._rotor_inertia, self._gyroscopic = v.rotor_inertia, config.gyroscopic_enabled
         self.reset()
 
     def reset(self) -> None:
@@ -193,7 +264,7 @@ class Plant:
         self.failure: str | None = None
 
     # --- outputs -----------------------------------------------------------------------------
-    def odometry_row(self) -> tuple[float, ...]:
+    def odometry_row(self) -> OdometryRow:
         """The published state: position, quaternion (x, y, z, w), twist in base_link."""
         x, y, z, vx, vy, vz, qw, qx, qy, qz, p, q, r = self.state
         R = rotation_from_quaternion_wxyz(qw, qx, qy, qz)
@@ -201,20 +272,20 @@ class Plant:
         vbx = R[0] * vx + R[3] * vy + R[6] * vz
         vby = R[1] * vx + R[4] * vy + R[7] * vz
         vbz = R[2] * vx + R[5] * vy + R[8] * vz
-        return (x, y, z, qx, qy, qz, qw, vbx, vby, vbz, p, q, r)
+        return OdometryRow(x, y, z, qx, qy, qz, qw, vbx, vby, vbz, p, q, r)
 
     # --- dynamics ----------------------------------------------------------------------------
     def _inputs(self, control: Sequence[float]) -> tuple:
         """The command: (w^2, saturated, thrusts, U, speeds, gyro) from the inverted mixer."""
-        c, v = self.config, self.config.vehicle
-        w_sq, saturated = mixer.inverse(v.thrust_coefficient, v.torque_coefficient,
-                                        v.arm_length, self._w_max_sq, control)
-        lam = v.thrust_coefficient
-        thrusts = tuple(lam * s for s in w_sq)
-        u = mixer.forward(lam, v.torque_coefficient, v.arm_length, w_sq)
-        speeds = tuple(math.sqrt(s) for s in w_sq)
+        lam, mu, arm = self._mixer_constants
+        w_sq, saturated = mixer.inverse(lam, mu, arm, self._w_max_sq, control)
+        s1, s2, s3, s4 = w_sq
+        thrusts = (lam * s1, lam * s2, lam * s3, lam * s4)
+        u = mixer.forward(lam, mu, arm, w_sq)
+        sqrt = math.sqrt
+        speeds = (sqrt(s1), sqrt(s2), sqrt(s3), sqrt(s4))
         w_total = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
-        gyro = v.rotor_inertia * w_total if c.gyroscopic_enabled else 0.0
+        gyro = self._rotor_inertia * w_total if self._gyroscopic else 0.0
         return w_sq, saturated, thrusts, u, speeds, gyro
 
     def _rotor_inputs(self, speeds: Sequence[float]) -> tuple:
@@ -245,81 +316,26 @@ class Plant:
         return (tuple(min(max(w, 0.0), w_max) for w in half),
                 tuple(min(max(w, 0.0), w_max) for w in full))
 
-    def _aero(self, state: Sequence[float], wind: Sequence[float], thrusts, w_sq, speeds=None
-              ) -> tuple:
-        """Wind thrust sum, wind torques and drag force (base_link) at ``state``.
-
-        ``speeds`` (the rotor speeds, sqrt(w_sq) if not given) is needed by the rotor drag.
-        """
-        _, _, _, vx, vy, vz, qw, qx, qy, qz, p, q, r = state
-        R = rotation_from_quaternion_wxyz(qw, qx, qy, qz)
-        dvx, dvy, dvz = wind[0] - vx, wind[1] - vy, wind[2] - vz
-        air = (R[0] * dvx + R[3] * dvy + R[6] * dvz,
-               R[1] * dvx + R[4] * dvy + R[7] * dvz,
-               R[2] * dvx + R[5] * dvy + R[8] * dvz)
-        c, v = self.config, self.config.vehicle
-        if c.rotor_aero_enabled:
-            fw, tx, ty, tz = rotor_wind_effect(self._rho_area2, v.wind_torque_coefficient,
-                                               v.torque_coefficient, v.arm_length, air,
-                                               (p, q, r), thrusts, w_sq)
-        else:
-            fw = tx = ty = tz = 0.0
-        dx, dy, dz = c.drag_coefficients
-        # F_drag = -R D R^T (v - v_wind) = R D air  (SPEC section 2, optional)
-        fdx, fdy, fdz = dx * air[0], dy * air[1], dz * air[2]
-        if self._horizontal_aero:   # SPEC section 11; skipped entirely when all are 0
-            if c.rotor_drag_coefficient != 0.0:
-                if speeds is None:
-                    speeds = tuple(math.sqrt(s) for s in w_sq)
-                hx, hy, hz_moment = rotor_drag(c.rotor_drag_coefficient, v.arm_length, air,
-                                               (p, q, r), speeds)
-                fdx += hx
-                fdy += hy
-                tz += hz_moment
-            px, py, pz = parasitic_drag(c.parasitic_drag_coefficients, air)
-            fdx += px
-            fdy += py
-            fdz += pz
-        return fw, (tx, ty, tz), (fdx, fdy, fdz), R
-
-    def _derivative(self, state: Sequence[float], wind, thrusts, w_sq, u, gyro, aero=None,
-                    speeds=None) -> State:
-        """State derivative; ``aero`` may pass ``_aero`` of this very state (computed once)."""
-        v = self.config.vehicle
-        _, _, _, vx, vy, vz, qw, qx, qy, qz, p, q, r = state
-        fw, (twx, twy, twz), (fdx, fdy, fdz), R = (
-            aero if aero is not None else self._aero(state, wind, thrusts, w_sq, speeds))
-        m = v.mass
-        f_axial = u[0] + fw + fdz
-        ax = (R[0] * fdx + R[1] * fdy + R[2] * f_axial) / m
-        ay = (R[3] * fdx + R[4] * fdy + R[5] * f_axial) / m
-        az = (R[6] * fdx + R[7] * fdy + R[8] * f_axial) / m - v.gravity
-        ix, iy, iz = v.inertia_xx, v.inertia_yy, v.inertia_zz
-        # I eta' = -eta x (I eta) + Ip (eta x [0, 0, wT]) + tau + tau_w  (SPEC section 2)
-        dp = ((iy - iz) * q * r + gyro * q + u[1] + twx) / ix
-        dq = ((iz - ix) * p * r - gyro * p + u[2] + twy) / iy
-        dr = ((ix - iy) * p * q + u[3] + twz) / iz
-        # q' = 1/2 q (x) [0, p, q, r]
-        dqw = 0.5 * (-qx * p - qy * q - qz * r)
-        dqx = 0.5 * (qw * p + qy * r - qz * q)
-        dqy = 0.5 * (qw * q + qz * p - qx * r)
-        dqz = 0.5 * (qw * r + qx * q - qy * p)
-        return (vx, vy, vz, ax, ay, az, dqw, dqx, dqy, dqz, dp, dq, dr)
+    def _derivative(self, state: Sequence[float], wind: Sequence[float], thrusts, w_sq, u,
+                    gyro, speeds=None) -> State:
+        """The state derivative alone (``_dynamics``), for checks of the model."""
+        return self._rhs(state, wind, thrusts, w_sq, u, gyro, speeds)[0]
 
     def apply(self, control: Sequence[float], wind: Sequence[float]) -> StepReport:
         """What ``control`` and ``wind`` would apply at the current state (no integration)."""
         inputs = self._inputs(control)
         if self._motor_dynamics:
             speeds = self.rotor_speeds
-            w_sq, thrusts, _, _ = self._rotor_inputs(speeds)
-            aero = self._aero(self.state, wind, thrusts, w_sq, speeds)
-            return self._report((w_sq, inputs[1], thrusts, None, speeds, None), wind, aero)
-        return self._report(inputs, wind)
+            w_sq, thrusts, u, gyro = self._rotor_inputs(speeds)
+            _, aero = self._rhs(self.state, wind, thrusts, w_sq, u, gyro, speeds)
+            return self._report(speeds, inputs[1], aero)
+        w_sq, saturated, thrusts, u, speeds, gyro = inputs
+        _, aero = self._rhs(self.state, wind, thrusts, w_sq, u, gyro, speeds)
+        return self._report(speeds, saturated, aero)
 
-    def _report(self, inputs, wind, aero=None) -> StepReport:
-        w_sq, saturated, thrusts, _, speeds, _ = inputs
-        fw, torque, drag, _ = aero if aero is not None else self._aero(self.state, wind,
-                                                                         thrusts, w_sq, speeds)
+    @staticmethod
+    def _report(speeds, saturated: bool, aero: tuple) -> StepReport:
+        fw, torque, drag = aero
         return StepReport(speeds, saturated, (drag[0], drag[1], fw + drag[2]), torque)
 
     def step(self, control: Sequence[float], wind: Sequence[float]) -> StepReport:
@@ -329,23 +345,21 @@ class Plant:
         inputs = self._inputs(control)
         if self._motor_dynamics:
             return self._step_motors(inputs, wind)
-        w_sq, _, thrusts, u, speeds, gyro = inputs
+        w_sq, saturated, thrusts, u, speeds, gyro = inputs
         h = self.config.time_step
         s0 = self.state
-        # the wind effect at s0 serves both the report and the first RK4 stage
-        aero0 = self._aero(s0, wind, thrusts, w_sq, speeds)
-        report = self._report(inputs, wind, aero0)
+        rhs = self._rhs
+        # the first stage's air effect is also the step's report
+        k1, aero0 = rhs(s0, wind, thrusts, w_sq, u, gyro, speeds)
         half = 0.5 * h     # as evaluated in a + 0.5 * h * b (and h / 6.0 in _advance)
-        k1 = self._derivative(s0, wind, thrusts, w_sq, u, gyro, aero0)
-        k2 = self._derivative([a + half * b for a, b in zip(s0, k1)],
-                              wind, thrusts, w_sq, u, gyro, None, speeds)
-        k3 = self._derivative([a + half * b for a, b in zip(s0, k2)],
-                              wind, thrusts, w_sq, u, gyro, None, speeds)
-        k4 = self._derivative([a + h * b for a, b in zip(s0, k3)],
-                              wind, thrusts, w_sq, u, gyro, None, speeds)
+        k2 = rhs([a + half * b for a, b in zip(s0, k1)], wind, thrusts, w_sq, u, gyro,
+                 speeds)[0]
+        k3 = rhs([a + half * b for a, b in zip(s0, k2)], wind, thrusts, w_sq, u, gyro,
+                 speeds)[0]
+        k4 = rhs([a + h * b for a, b in zip(s0, k3)], wind, thrusts, w_sq, u, gyro, speeds)[0]
         self.rotor_speeds = speeds
         self._advance(s0, k1, k2, k3, k4)
-        return report
+        return self._report(speeds, saturated, aero0)
 
     def _step_motors(self, inputs, wind) -> StepReport:
         """One RK4 step with first-order motors: each stage at its exact rotor speeds."""
@@ -357,19 +371,15 @@ class Plant:
         sq0, th0, u0, g0 = self._rotor_inputs(w0)
         sqh, thh, uh, gh = self._rotor_inputs(w_half)
         sq1, th1, u1, g1 = self._rotor_inputs(w_full)
-        aero0 = self._aero(s0, wind, th0, sq0, w0)
-        report = self._report((sq0, saturated, th0, u0, w0, g0), wind, aero0)
+        rhs = self._rhs
+        k1, aero0 = rhs(s0, wind, th0, sq0, u0, g0, w0)
         half = 0.5 * h
-        k1 = self._derivative(s0, wind, th0, sq0, u0, g0, aero0)
-        k2 = self._derivative([a + half * b for a, b in zip(s0, k1)],
-                              wind, thh, sqh, uh, gh, None, w_half)
-        k3 = self._derivative([a + half * b for a, b in zip(s0, k2)],
-                              wind, thh, sqh, uh, gh, None, w_half)
-        k4 = self._derivative([a + h * b for a, b in zip(s0, k3)],
-                              wind, th1, sq1, u1, g1, None, w_full)
+        k2 = rhs([a + half * b for a, b in zip(s0, k1)], wind, thh, sqh, uh, gh, w_half)[0]
+        k3 = rhs([a + half * b for a, b in zip(s0, k2)], wind, thh, sqh, uh, gh, w_half)[0]
+        k4 = rhs([a + h * b for a, b in zip(s0, k3)], wind, th1, sq1, u1, g1, w_full)[0]
         self.rotor_speeds = w_full
         self._advance(s0, k1, k2, k3, k4)
-        return report
+        return self._report(w0, saturated, aero0)
 
     def _advance(self, s0, k1, k2, k3, k4) -> None:
         """The RK4 update, quaternion renormalisation and the failure checks."""
@@ -377,15 +387,18 @@ class Plant:
         s = [a + sixth * (b + 2.0 * c + 2.0 * d + e)
              for a, b, c, d, e in zip(s0, k1, k2, k3, k4)]
         norm = math.sqrt(s[6] * s[6] + s[7] * s[7] + s[8] * s[8] + s[9] * s[9])
-        s[6:10] = [c / norm for c in s[6:10]] if norm > 0.0 else s[6:10]
+        if norm > 0.0:
+            s[6:10] = s[6] / norm, s[7] / norm, s[8] / norm, s[9] / norm
         self.state = tuple(s)
-        self._check()
+        self._check(s)
 
-    def _check(self) -> None:
-        """Ground contact, tilt limit, non-finite state; sets ``failure`` (and stops)."""
-        s = list(self.state)
+    def _check(self, s: list[float]) -> None:
+        """Ground contact, tilt limit, non-finite state of ``s`` (the new state as a list);
+        sets ``failure`` (and stops)."""
         c = self.config
-        if not all(math.isfinite(a) for a in s):
+        # a non-finite entry makes the sum inf or nan; a finite sum (the usual case) saves
+        # the test of each entry, which runs only when the sum is not finite
+        if not math.isfinite(sum(s)) and not all(math.isfinite(a) for a in s):
             self.failure = 'non-finite state'
             return
         if s[2] < 0.0:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from quad_common.samples import ControlInput, OdometryRow, RotorSpeeds, WrenchRow
+from quad_common.samples import ControlInput
 
 from .plant import Plant, PlantConfig, step_count
 from .sensors import SENSORS
@@ -27,7 +27,7 @@ class PlantCore:
         self.failure: str | None = None
 
     def lead(self, k: int) -> dict[str, Any]:
-        truth = OdometryRow(*self.plant.odometry_row())
+        truth = self.plant.odometry_row()
         return {'clock': None, 'ground_truth': truth, 'odometry': self.sensor.measure(k, truth)}
 
     def step(self, k: int, inputs: Mapping[str, Any]) -> dict[str, Any]:
@@ -38,5 +38,4 @@ class PlantCore:
         if plant.failure is not None:
             self.failure = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * self.dt:.2f} s): '
                             f'{plant.failure}')
-        return {'wind_wrench': WrenchRow(*report.wrench_row()),
-                'rotor_speeds': RotorSpeeds(*report.rotor_row())}
+        return {'wind_wrench': report.wrench_row(), 'rotor_speeds': report.rotor_row()}

@@ -410,3 +410,19 @@ def test_crash_sets_failure_and_stops(plant_params):
     assert plant.state[2] == 0.0
     with pytest.raises(PlantError, match='ground contact'):
         plant.step((0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+
+def test_a_non_finite_state_is_a_failure_and_a_huge_finite_one_is_not(plant_params):
+    # The finiteness check tests the sum of the state first (inf or nan when an entry is):
+    # a NaN velocity must still be caught, and finite entries whose sum overflows (1e308 + 1e308)
+    # must not be called non-finite.
+    hover = (plant_params['mass'] * plant_params['gravity'], 0.0, 0.0, 0.0)
+    plant = make_plant(plant_params, initial_position=(0.0, 0.0, 3.0))
+    set_state(plant, velocity=(math.nan, 0.0, 0.0))
+    plant.step(hover, (0.0, 0.0, 0.0))
+    assert plant.failure == 'non-finite state'
+    plant = make_plant(plant_params, initial_position=(0.0, 0.0, 3.0))
+    set_state(plant, position=(1e308, 1e308, 3.0))
+    plant.step(hover, (0.0, 0.0, 0.0))
+    assert math.isinf(sum(plant.state)) and all(math.isfinite(v) for v in plant.state)
+    assert plant.failure is None

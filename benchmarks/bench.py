@@ -49,6 +49,7 @@ import platform
 import shlex
 import shutil
 import signal
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -352,40 +353,57 @@ def floor_ratios(results: dict[str, list[dict]], mode: str) -> dict | None:
 
 # --- memory case ----------------------------------------------------------------------------
 def memory_case(runner: Runner, args: argparse.Namespace, domains: dict[str, int]) -> dict:
-    """Peak RSS per mode at two durations, and its growth per step (issue 17)."""
+    """Peak RSS per mode at two durations, and its growth per step (issue 17).
+
+    ``--memory-repeats`` rounds; a peak varies by a few MB from run to run (thread stacks,
+    DDS, the heap's layout), which over 36,000 steps is about 100 bytes per step, so each
+    round gives one growth per mode and the median of the rounds is reported."""
     short, long_ = args.memory_durations
     codes = ['new'] + (['old'] if args.old else [])
-    out: dict[str, Any] = {'durations': [short, long_], 'modes': {}}
-    for code in codes:
-        prefix = '' if code == 'new' else 'old-'
-        peaks: dict[str, dict[float, dict]] = {}
-        for duration in (short, long_):
-            steps = int(round(duration / 0.01))
-            r = runner.run('noros', {'solver': 'closed_form', 'duration': duration}, code,
-                           f'{prefix}memory-no-ros-{duration:g}')
-            peaks.setdefault(prefix + 'no-ros', {})[duration] = _peak(r, steps)
-            g = runner.run('graph', {'code': code, 'mode': 'in-process', 'out': None,
-                                     'domain': domains['memory'], 'timeout': args.timeout,
-                                     'duration': duration}, code,
-                           f'{prefix}memory-in-process-{duration:g}',
-                           timeout=args.timeout * 4 + 120)
-            peaks.setdefault(prefix + 'in-process', {})[duration] = _peak(g, steps)
-            bag = Path(g['folder']) / 'out' / 'bag'
-            a = _analyze(runner, code, bag, Path(g['folder']) / 'analysis')
-            peaks.setdefault(prefix + 'quad-analyze', {})[duration] = _peak(a, steps)
-            runner.log(f"  {code} {duration:g} s: no-ROS {_mb(r)} MB, in-process {_mb(g)} MB, "
-                       f"quad-analyze {_mb(a)} MB")
-            if not args.keep_runs:
-                shutil.rmtree(g['folder'], ignore_errors=True)
-        for mode, by_d in peaks.items():
-            a, b = by_d[short], by_d[long_]
-            entry = {'peak_mb': {f'{short:g}': a['mb'], f'{long_:g}': b['mb']},
-                     'wall_s': {f'{short:g}': a['wall'], f'{long_:g}': b['wall']},
-                     'errors': [x['error'] for x in (a, b) if x.get('error')]}
-            if not entry['errors']:
-                entry['growth_bytes_per_step'] = benchlib.growth_per_step(
-                    a['mb'] * 1024, b['mb'] * 1024, a['steps'], b['steps'])
-            out['modes'][mode] = entry
+    out: dict[str, Any] = {'durations': [short, long_], 'repeats': args.memory_repeats,
+                           'modes': {}}
+    peaks: dict[str, list[dict[float, dict]]] = {}
+    for round_ in range(args.memory_repeats):
+        for code in codes:
+            prefix = '' if code == 'new' else 'old-'
+            this: dict[str, dict[float, dict]] = {}
+            for duration in (short, long_):
+                steps = int(round(duration / 0.01))
+                r = runner.run('noros', {'solver': 'closed_form', 'duration': duration}, code,
+                               f'{prefix}memory-no-ros-{duration:g}')
+                this.setdefault(prefix + 'no-ros', {})[duration] = _peak(r, steps)
+                # no per-step timing here: it is the benchmark's, not the launcher's memory
+                g = runner.run('graph', {'code': code, 'mode': 'in-process', 'out': None,
+                                         'domain': domains['memory'], 'timeout': args.timeout,
+                                         'duration': duration, 'time_rounds': False}, code,
+                               f'{prefix}memory-in-process-{duration:g}',
+                               timeout=args.timeout * 4 + 120)
+                this.setdefault(prefix + 'in-process', {})[duration] = _peak(g, steps)
+                bag = Path(g['folder']) / 'out' / 'bag'
+                a = _analyze(runner, code, bag, Path(g['folder']) / 'analysis')
+                this.setdefault(prefix + 'quad-analyze', {})[duration] = _peak(a, steps)
+                runner.log(f"  round {round_ + 1} {code} {duration:g} s: no-ROS {_mb(r)} MB, "
+                           f"in-process {_mb(g)} MB, quad-analyze {_mb(a)} MB")
+                if not args.keep_runs:
+                    shutil.rmtree(g['folder'], ignore_errors=True)
+            for mode, by_d in this.items():
+                peaks.setdefault(mode, []).append(by_d)
+    for mode, rounds in peaks.items():
+        errors = [x['error'] for by_d in rounds for x in by_d.values() if x.get('error')]
+        entry: dict[str, Any] = {'errors': errors}
+        if not errors:
+            growths = [benchlib.growth_per_step(b[short]['mb'] * 1024, b[long_]['mb'] * 1024,
+                                                b[short]['steps'], b[long_]['steps'])
+                       for b in rounds]
+            entry.update(
+                peak_mb={f'{d:g}': float(statistics.median([b[d]['mb'] for b in rounds]))
+                         for d in (short, long_)},
+                peak_mb_runs={f'{d:g}': [b[d]['mb'] for b in rounds] for d in (short, long_)},
+                wall_s={f'{d:g}': float(statistics.median([b[d]['wall'] for b in rounds]))
+                        for d in (short, long_)},
+                growth_bytes_per_step=float(statistics.median(growths)),
+                growth_bytes_per_step_runs=growths)
+        out['modes'][mode] = entry
     return out
 
 
@@ -394,8 +412,12 @@ def _mb(r: dict) -> str:
 
 
 def _peak(r: dict, steps: int) -> dict:
+    """A memory run's peak; a run that did not finish cleanly is an error, not a peak."""
+    error = r.get('error')
+    if error is None and r.get('returncode') not in (None, 0):
+        error = f"the launcher exited with {r['returncode']}"
     return {'mb': r['wait4_maxrss_kb'] / 1024, 'steps': steps + 1, 'wall': r['wall'],
-            'error': r.get('error')}
+            'error': error}
 
 
 def _analyze(runner: Runner, code: str, bag: Path, out: Path) -> dict:
@@ -568,18 +590,23 @@ def markdown(doc: dict) -> str:
         a, b = mem['durations']
         lines += ['', f'## Memory: peak RSS at {a:g} s and {b:g} s simulated (issue 17)', '',
                   f'| mode | peak at {a:g} s (MB) | peak at {b:g} s (MB) | growth per step '
-                  '(bytes) | wall at the longer run (s) |', '|---|---|---|---|---|']
+                  '(bytes): median (each round) | wall at the longer run (s) |',
+                  '|---|---|---|---|---|']
         for mode, e in mem['modes'].items():
             if e['errors']:
                 lines.append(f"| {mode} | failed: {'; '.join(map(str, e['errors']))[:80]} ||||")
                 continue
+            runs = ', '.join(f'{g:.0f}' for g in e.get('growth_bytes_per_step_runs', []))
             lines.append(f"| {mode} | {e['peak_mb'][f'{a:g}']:.0f} | "
-                         f"{e['peak_mb'][f'{b:g}']:.0f} | {e['growth_bytes_per_step']:.0f} | "
-                         f"{e['wall_s'][f'{b:g}']:.1f} |")
+                         f"{e['peak_mb'][f'{b:g}']:.0f} | {e['growth_bytes_per_step']:.0f} "
+                         f"({runs}) | {e['wall_s'][f'{b:g}']:.1f} |")
         lines += ['', 'Peak RSS is `ru_maxrss` of the process (`wait4`): the no-ROS loop '
                   'process (imports included), the in-process launcher (run, bag read back, '
                   'metrics, record.npz), `quad-analyze` with its figures. Growth = (peak at '
-                  'the longer run - peak at the shorter) / the difference in steps.']
+                  'the longer run - peak at the shorter) / the difference in steps, per round '
+                  f"of both runs; peaks and growth are medians of {mem.get('repeats', 1)} "
+                  'rounds. The in-process runs have no per-step timing (the speed runs\' '
+                  '/clock monitor).']
     rs = doc.get('restamp')
     if rs:
         lines += ['', '## The floor\'s messages', '',
@@ -688,6 +715,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                     help='simulated seconds of the speed runs (default: the scenario, 40 s)')
     ap.add_argument('--memory-durations', default='40,400', metavar='SHORT,LONG',
                     help="simulated seconds of the memory case (default 40,400; 'off' skips it)")
+    ap.add_argument('--memory-repeats', type=int, default=3,
+                    help='rounds of the memory case; the median is reported (default 3)')
     ap.add_argument('--no-mpc', action='store_true', help='skip the MPC solve times')
     ap.add_argument('--domain-id', type=int,
                     default=int(os.environ.get('QUAD_BENCH_DOMAIN',
@@ -712,8 +741,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     if args.old and not (args.old / 'src').is_dir():
         ap.error(f'--old {args.old}: no src/ folder there')
     args.modes = [m for m in known if m in chosen]
-    if args.repeats < 1 or args.warmup < 0:
-        ap.error('--repeats must be >= 1 and --warmup >= 0')
+    if args.repeats < 1 or args.warmup < 0 or args.memory_repeats < 1:
+        ap.error('--repeats and --memory-repeats must be >= 1, --warmup >= 0')
     if args.duration is not None and not args.duration > 0:
         ap.error('--duration must be > 0')
     if args.memory_durations.strip().lower() == 'off':

@@ -37,6 +37,7 @@ import struct
 import subprocess
 import sys
 import time
+from array import array
 from pathlib import Path
 from typing import Any, Callable
 
@@ -107,16 +108,18 @@ def compare_records(path_a: str | Path, path_b: str | Path) -> dict[str, Any]:
 
 
 # --- the /clock monitor, timed --------------------------------------------------------------
-def timed_monitor(base: type, arrivals: list, on_first: Callable[[], None] | None = None
-                  ) -> type:
-    """A subclass of the launcher's ``ClockMonitor`` whose /clock callback notes
-    ``(clock ns, perf_counter)`` before running the original callback.
+def timed_monitor(base: type, arrivals: tuple[array, array],
+                  on_first: Callable[[], None] | None = None) -> type:
+    """A subclass of the launcher's ``ClockMonitor`` whose /clock callback notes the clock ns
+    and ``perf_counter`` (into the two typed arrays of ``arrivals``: 16 bytes per step in the
+    measured process, where a list of tuples held about 120) before running the original
+    callback.
 
     (The DDS source timestamp would be the plant's publication time, free of this process's
     scheduling, but the events executor of the Jazzy wheels fails on callbacks that take a
     MessageInfo: ``SystemError: null argument to internal routine``.)"""
     now = time.perf_counter
-    append = arrivals.append
+    append_ns, append_t = arrivals[0].append, arrivals[1].append
     unpack = struct.Struct('<iI').unpack_from
 
     class TimedClockMonitor(base):  # type: ignore[misc, valid-type]
@@ -127,7 +130,8 @@ def timed_monitor(base: type, arrivals: list, on_first: Callable[[], None] | Non
             first = [on_first]
 
             def note(ns: int, t: float) -> None:
-                append((ns, t))
+                append_ns(ns)
+                append_t(t)
                 if first[0] is not None:
                     hook, first[0] = first[0], None
                     hook()
@@ -150,10 +154,10 @@ def timed_monitor(base: type, arrivals: list, on_first: Callable[[], None] | Non
     return TimedClockMonitor
 
 
-def rounds_from(arrivals: list[tuple[int, float]], dt: float, last: int,
+def rounds_from(arrivals: tuple[array, array], dt: float, last: int,
                 keep: Path | None = None) -> dict[str, Any]:
-    """Lockstep rounds from the monitor's (stamp, arrival time) pairs."""
-    steps = [(benchlib.step_of_ns(ns, dt), t) for ns, t in arrivals]
+    """Lockstep rounds from the monitor's stamps and arrival times."""
+    steps = [(benchlib.step_of_ns(ns, dt), t) for ns, t in zip(*arrivals)]
     if keep is not None:
         keep.write_text(json.dumps(steps))
     seq = benchlib.round_times(steps, last, burst_gap=BURST_GAP)
@@ -309,7 +313,7 @@ def _patch_bag_writer(code: str, timers: dict) -> None:
 
 def task_graph(cfg: dict) -> dict:
     code, out_dir = cfg['code'], Path(cfg['out'])
-    arrivals: list[tuple[int, float]] = []
+    arrivals = (array('q'), array('d'))     # /clock stamp (ns), perf_counter
     captured: list = []
     described: list = []
     if cfg.get('describe'):
@@ -325,7 +329,9 @@ def task_graph(cfg: dict) -> dict:
         from quad_bringup import inprocess as monitor_home
     else:
         from quad_bringup import graph as monitor_home  # type: ignore[no-redef]
-    monitor_home.ClockMonitor = timed_monitor(monitor_home.ClockMonitor, arrivals, hook)
+    timing = cfg.get('time_rounds', True)   # off in the memory case: not the launcher's memory
+    if timing or hook is not None:
+        monitor_home.ClockMonitor = timed_monitor(monitor_home.ClockMonitor, arrivals, hook)
     timers = {'read_back': None, 'bag_write': 0.0, 'bag_messages': 0, 'bag_close': 0.0}
     _patch_bag_writer(code, timers)
     from quad_bringup import launch
@@ -354,7 +360,8 @@ def task_graph(cfg: dict) -> dict:
                               'children_maxrss_kb': maxrss_kb(resource.RUSAGE_CHILDREN),
                               'sim_time': params['plant']['duration'], 'dt': dt,
                               'last_step': last, **timers}
-    result.update(rounds_from(arrivals, dt, last, _keep(cfg)))
+    if timing:
+        result.update(rounds_from(arrivals, dt, last, _keep(cfg)))
     metrics_file = out_dir / 'metrics.json'
     if metrics_file.exists():
         m = json.loads(metrics_file.read_text())
@@ -445,7 +452,7 @@ def task_floor(cfg: dict) -> dict:
     desc_path = Path(cfg['description'])
     desc = floor.load(desc_path)
     dt, last = desc['dt'], desc['last_step']
-    arrivals: list[tuple[int, float]] = []
+    arrivals = (array('q'), array('d'))     # /clock stamp (ns), perf_counter
     monitor_cls = timed_monitor(inprocess.ClockMonitor, arrivals)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=cfg['domain'],

@@ -29,7 +29,7 @@ from quad_common import graph  # noqa: E402
 from quad_common.records import RunRecord  # noqa: E402
 from quad_common.rotations import euler_from_quaternion_xyzw  # noqa: E402
 
-from .metrics import USED_PARAMETERS, align, true_disturbances, truth_topic  # noqa: E402
+from .metrics import USED_PARAMETERS, align, true_disturbance, truth_topic  # noqa: E402
 
 _WIND_COLOUR = '#9ecae1'
 _REF_STYLE = dict(color='black', linestyle='--', linewidth=1.0)
@@ -189,15 +189,19 @@ def fig9_observers(runs: Sequence[Run]) -> Figure:
     att = (('roll', 'd_roll', 0), ('pitch', 'd_pitch', 1), ('yaw', 'd_yaw', 2))
     for run in runs:
         rec = run.record
-        keys, acc, ang = true_disturbances(rec, run.metric_params())
-        t_true = keys / 1e6
-        for col, (topic, items, truth, unit) in enumerate((
-                ('position_observer', pos, acc, 'm/s^2'),
-                ('attitude_observer', att, ang, 'rad/s^2'))):
+        t_true = None
+        for col, (topic, items, kind, unit) in enumerate((
+                ('position_observer', pos, 'linear', 'm/s^2'),
+                ('attitude_observer', att, 'angular', 'rad/s^2'))):
             for row, (axis, fld, k) in enumerate(items):
                 ax = axes[row, col]
-                ax.plot(t_true, truth[:, k], color='black' if len(runs) == 1 else None,
+                # one axis of the truth at a time: the line keeps its own copy of it
+                keys, truth = true_disturbance(rec, run.metric_params(), kind, k)
+                if t_true is None:
+                    t_true = keys / 1e6
+                ax.plot(t_true, truth, color='black' if len(runs) == 1 else None,
                         lw=0.9, label='true' if len(runs) == 1 else f'{run.name} true')
+                del keys, truth
                 ax.plot(rec.stamps[topic], rec.column(topic, fld), lw=0.9, alpha=0.85,
                         label='estimate' if len(runs) == 1 else f'{run.name} estimate')
                 ax.set_ylabel(f'{fld} [{unit}]')

@@ -112,23 +112,39 @@ def true_disturbances(record: RunRecord, params: Mapping[str, Any]):
     """Step keys (us), world-frame wind acceleration (n, 3) [m/s^2] = R(q) f_body / m, and
     angular wind acceleration (n, 3) [rad/s^2] = [tx/Ix, ty/Iy, tz/Iz], at the steps common to
     wind_wrench and odometry."""
+    keys, acc = true_disturbance(record, params, 'linear')
+    _, ang = true_disturbance(record, params, 'angular')
+    return keys, acc, ang
+
+
+def true_disturbance(record: RunRecord, params: Mapping[str, Any], kind: str,
+                     axis: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Step keys (us) and one part of ``true_disturbances``: the wind acceleration
+    (``kind='linear'``) or the angular one (``'angular'``), all three axes (n, 3) or only
+    ``axis`` (n,), the same values bit for bit (a figure plotting one axis at a time need not
+    hold the others)."""
     state = truth_topic(record)
     keys, (iw, io) = align(record, 'wind_wrench', state)
+    if kind == 'angular':
+        inertia = np.array([params['inertia_xx'], params['inertia_yy'], params['inertia_zz']])
+        if axis is None:
+            return keys, record.columns('wind_wrench', ('tx', 'ty', 'tz'))[iw] / inertia
+        return keys, record.column('wind_wrench', ('tx', 'ty', 'tz')[axis])[iw] / inertia[axis]
+    if kind != 'linear':
+        raise ValueError(f"kind {kind!r}: expected 'linear' or 'angular'")
     forces = record.columns('wind_wrench', ('fx', 'fy', 'fz'))
     quaternions = record.columns(state, ('qx', 'qy', 'qz', 'qw'))
     # in blocks of rows: the rotation matrices and their temporaries of every step at once
     # took 0.2 KB per step; each block is laid out as the whole was (einsum's summation
     # follows the layout), so the values are the same bit for bit
-    acc = np.empty((len(keys), 3))
+    acc = np.empty((len(keys), 3) if axis is None else len(keys))
     for a in range(0, len(keys), BLOCK_ROWS):
         f = forces[iw[a:a + BLOCK_ROWS]]
         q = quaternions[io[a:a + BLOCK_ROWS]]
         rot = rotation_matrix_from_quaternion_xyzw(q[:, 0], q[:, 1], q[:, 2], q[:, 3])
-        acc[a:a + BLOCK_ROWS] = np.einsum('nij,nj->ni', rot, f) / params['mass']
-    tq = record.columns('wind_wrench', ('tx', 'ty', 'tz'))[iw]
-    inertia = np.array([params['inertia_xx'], params['inertia_yy'], params['inertia_zz']])
-    return keys, acc, tq / inertia
-
+        block = np.einsum('nij,nj->ni', rot, f) / params['mass']
+        acc[a:a + BLOCK_ROWS] = block if axis is None else block[:, axis]
+    return keys, acc
 
 
 @dataclass(frozen=True)

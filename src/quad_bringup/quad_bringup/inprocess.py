@@ -44,7 +44,8 @@ class Collector(Node):
         super().__init__(graph.COLLECTOR_NAME, **kwargs)
         self.last_step = last_step
         self.dt = dt
-        self.builder = RecordBuilder()
+        # stamps k dt, counted rather than stored while a topic's steps are 0, 1, 2, ...
+        self.builder = RecordBuilder(step=dt)
         wanted = expected_topics(without)
         self.sequences = {t.key: StepSequence(last_step=last_step) for t in wanted}
         self._subs = LateSubscriptions(
@@ -75,10 +76,9 @@ class Collector(Node):
             self._progress_pub.publish(Int64(data=done))
 
     def _callback(self, topic: topics.Topic) -> Callable[[bytes], None]:
-        add = self.builder.appender(topic.key)
+        add = self.builder.step_appender(topic.key)
         decode = codecs.sink_decoder(topic, self.dt)
         seq = self.sequences[topic.key]
-        dt = self.dt
 
         def callback(buf: bytes) -> None:
             try:
@@ -87,7 +87,7 @@ class Collector(Node):
                 seq.reject('malformed')
                 return
             if seq.offer(k, buf, value):
-                add(k * dt, value)
+                add(k, value)
             self._advanced()
         return callback
 
@@ -111,9 +111,9 @@ class Collector(Node):
     def record(self, meta: dict | None = None) -> RunRecord:
         """The record (call once, at the end: messages held after a gap join it here)."""
         for key, seq in self.sequences.items():
-            add = self.builder.appender(key)
+            add = self.builder.step_appender(key)
             for k, value in seq.finish():
-                add(k * self.dt, value)
+                add(k, value)
         return self.builder.build(meta)
 
 

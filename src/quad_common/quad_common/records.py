@@ -58,6 +58,15 @@ class RecordBuilder:
         self._on_grid: dict[str, int] = {}
         #: topics filled by ``grid_rows``: one row per step 0, 1, 2, ..., stamps never stored
         self._grid_rows: set[str] = set()
+        #: per topic, the first earlier topic with the same fields (the ground truth for the
+        #: odometry): ``step_appender`` stores no row while the topic repeats that one's rows
+        self._leaders: dict[str, str] = {}
+        for i, (topic, names) in enumerate(self.fields.items()):
+            leader = next((t for t in list(self.fields)[:i] if self.fields[t] == names), None)
+            if leader is not None:
+                self._leaders[topic] = leader
+        #: topics on the grid whose rows so far are, byte for byte, their leader's first rows
+        self._twinned: set[str] = set()
 
     def _stamped(self, topic: str) -> None:
         """Refuse a stamped appender on a ``grid_rows`` topic (its rows have no stamps)."""
@@ -82,16 +91,37 @@ class RecordBuilder:
         counted, and ``build`` makes one array for all such topics: a reader holds 8 bytes of
         stamps per step, not 8 per topic and step.  The first other step writes the stamps
         out and continues as ``appender`` does; the stamps are the same floats either way.
+
+        A topic with a leader (an earlier topic of the same fields) whose rows arrive, step by
+        step, byte for byte equal to the leader's row of the same step (the identity sensor's
+        odometry and the ground truth) stores none of them: the record shares the leader's.
+        At the first row that differs, or arrives before the leader's, or leaves the grid, its
+        rows so far are copied from the leader's and it continues on its own.
         """
         if self.step is None:
             raise ValueError('step_appender needs the builder made with step=dt')
         self._stamped(topic)
-        step, on_grid = self.step, self._on_grid
-        stamps, rows, pack = self._stamps[topic], self._rows[topic].frombytes, self._packers[topic]
-        if not len(stamps):
-            on_grid.setdefault(topic, 0)
+        step, on_grid, twinned = self.step, self._on_grid, self._twinned
+        stamps, own, pack = self._stamps[topic], self._rows[topic], self._packers[topic]
+        rows = own.frombytes
+        leader = self._leaders.get(topic, '')
+        leader_rows = self._rows[leader] if leader else array('d')
+        width = len(self.fields[topic])
+        if not len(stamps) and topic not in on_grid:
+            on_grid[topic] = 0
+            if leader and not len(own):
+                twinned.add(topic)
 
         def add(k: int, row: Iterable[float]) -> None:
+            if topic in twinned:
+                shared = on_grid[topic]
+                if k == shared and on_grid.get(leader, -1) > k:
+                    packed = pack(*row)
+                    if leader_rows[k * width:(k + 1) * width].tobytes() == packed:
+                        on_grid[topic] = shared + 1
+                        return
+                twinned.discard(topic)
+                own.extend(leader_rows[:shared * width])     # the rows it shared, now its own
             n = on_grid.get(topic)
             if n is not None:
                 if k == n:
@@ -121,6 +151,10 @@ class RecordBuilder:
         self._stamped(topic)
         self._stamps[topic].append(t)
         self._rows[topic].frombytes(self._packers[topic](*row))
+
+    def twinned(self, topic: str) -> bool:
+        """Whether ``topic``'s rows so far are its leader's (none stored of its own)."""
+        return topic in self._twinned
 
     def count(self, topic: str) -> int:
         if topic in self._grid_rows:
@@ -154,7 +188,11 @@ class RecordBuilder:
                 stamps.flags.writeable = False
                 distinct.append(stamps)
             rec.stamps[topic] = stamps if same is None else same
-            rows = np.frombuffer(self._rows[topic], dtype=float).reshape(-1, len(fields))
+            if topic in self._twinned:   # the leader's first n rows, shared (read-only)
+                rec.data[self._leaders[topic]].flags.writeable = False
+                rows = rec.data[self._leaders[topic]][:n]
+            else:
+                rows = np.frombuffer(self._rows[topic], dtype=float).reshape(-1, len(fields))
             twin = next((d for d in rec.data.values() if np.array_equal(d, rows)), None)
             if twin is not None:   # e.g. the odometry of the identity sensor: the truth
                 twin.flags.writeable = False
@@ -164,4 +202,5 @@ class RecordBuilder:
         self._rows = {t: array('d') for t in self.fields}
         self._on_grid = {}
         self._grid_rows = set()
+        self._twinned = set()
         return rec

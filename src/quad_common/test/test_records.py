@@ -103,3 +103,56 @@ def test_grid_rows_refuses_a_stamped_appender_and_rows_of_the_wrong_width():
 def test_step_appender_needs_a_step():
     with pytest.raises(ValueError, match='step'):
         RecordBuilder(FIELDS).step_appender('a')
+
+
+# --- a topic with the fields of an earlier one (the odometry of the ground truth) ---------
+TWIN_FIELDS = {'lead': ('x', 'y'), 'other': ('z',), 'follow': ('x', 'y')}
+
+
+def _events(n_lead, n_follow, differ_at=None, follow_first_at=None, value=None):
+    """Per step the leader's row then the follower's (or the other way round at one step);
+    the follower's row equals the leader's except at ``differ_at`` (``value`` there)."""
+    out = []
+    for k in range(max(n_lead, n_follow)):
+        lead = ('lead', k, (k * 0.1, -k * 0.3)) if k < n_lead else None
+        row = (value, 0.0) if k == differ_at else (k * 0.1, -k * 0.3)
+        follow = ('follow', k, row) if k < n_follow else None
+        pair = [follow, lead] if k == follow_first_at else [lead, follow]
+        out.extend(e for e in pair if e is not None)
+        out.append(('other', k, (float(k),)))
+    return out
+
+
+def _build_twins(events, by_step):
+    b = RecordBuilder(TWIN_FIELDS, step=DT)
+    adders = {t: (b.step_appender(t) if by_step else b.appender(t)) for t in TWIN_FIELDS}
+    for t, k, row in events:
+        adders[t](k if by_step else k * DT, row)
+    twinned = b.twinned('follow')
+    return b.build(), twinned
+
+
+@pytest.mark.parametrize('case, twinned, shared', [
+    (dict(n_lead=300, n_follow=300), True, True),                  # the identity sensor
+    (dict(n_lead=300, n_follow=290), True, True),                  # the follower ends early
+    (dict(n_lead=300, n_follow=300, differ_at=150, value=7.0), False, False),   # noisy
+    (dict(n_lead=300, n_follow=300, differ_at=0, value=7.0), False, False),
+    (dict(n_lead=300, n_follow=300, differ_at=40, value=-0.0), False, False),   # not 0.0
+    # ahead of its leader once: rows stored from then on, build still finds them equal
+    (dict(n_lead=300, n_follow=300, follow_first_at=60), False, True),
+    (dict(n_lead=20, n_follow=300), False, False),                 # the leader stops
+])
+def test_a_twin_stores_no_rows_while_it_repeats_its_leader(case, twinned, shared):
+    # Whatever the follower does, the record must equal the one appender builds (bit for
+    # bit); while it repeats the leader it stores nothing and its rows are the leader's
+    # memory, read-only.
+    by_step, was_twinned = _build_twins(_events(**case), by_step=True)
+    by_time, _ = _build_twins(_events(**case), by_step=False)
+    assert was_twinned is twinned
+    for t in TWIN_FIELDS:
+        assert by_step.data[t].tobytes() == by_time.data[t].tobytes(), t
+        assert by_step.stamps[t].tobytes() == by_time.stamps[t].tobytes(), t
+    assert np.shares_memory(by_step.data['follow'], by_step.data['lead']) is shared
+    if shared:
+        assert not by_step.data['follow'].flags.writeable
+        assert not by_step.data['lead'].flags.writeable

@@ -113,7 +113,6 @@ class EsoMpcPositionLaw:
         b_z = uz / m
         u1_ref = m * (ref.az + g) / uz                       # eq 15
         comp_z = disturbance[2] / b_z
-        s_tilt = math.sin(self.max_tilt)
         if self._qp is None:
             u1_move = self.mpc_z.first_move(ez, b_z)
         else:  # bounds on the move so that min_thrust <= U1 <= max_thrust
@@ -134,13 +133,15 @@ class EsoMpcPositionLaw:
                 mx = self.mpc_x.first_move(ex, b_xy)
                 my = self.mpc_y.first_move(ey, b_xy)
             else:
+                s_tilt = math.sin(self.max_tilt)
                 mx = self._qp[1].first_move(ex, b_xy, -s_tilt - uxr + cx, s_tilt - uxr + cx)
                 my = self._qp[2].first_move(ey, b_xy, -s_tilt - uyr + cy, s_tilt - uyr + cy)
             ux = uxr + mx - cx                               # eq 24
             uy = uyr + my - cy
         roll_r, pitch_r = reference_angles(ux, uy, meas.euler[2], self.max_tilt)
-        for i in range(3):
-            integral[i] += dt * e[i]
+        integral[0] += dt * e[0]
+        integral[1] += dt * e[1]
+        integral[2] += dt * e[2]
         return AttitudeSetpoint(roll_r, pitch_r, ref.yaw, thrust)
 
 

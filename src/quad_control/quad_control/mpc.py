@@ -96,27 +96,29 @@ class LinearMPC:
     def first_move(self, x: Sequence[float], b: float = 1.0) -> float:
         """First input of the optimal sequence for a single-input model (hot path).
 
-        For 2 and 3 states the inner product is unrolled; the additions stay in the order of
-        the generic loop (``((0.0 + c0 x0) + c1 x1) + c2 x2``), so the result is bit for bit
-        the same.
+        For 2 and 3 states the inner product is unrolled, its additions in the order of the
+        generic loop, ``((0.0 + c0 x0) + c1 x1) + c2 x2``, less the leading ``0.0 +``: that
+        only turns an inner product of -0.0 into +0.0, and adding either to ``total`` gives
+        the same float, since ``total`` starts at +0.0 and a round-to-nearest sum is -0.0
+        only when both terms are.  So the result is bit for bit the generic loop's.
         """
         total = 0.0
         n = len(x)
         if b == 1.0 and n == 2 and self.n == 2:     # -b * total = -total
             x0, x1 = x
             for div, c0, c1 in self._unit_terms:
-                total += (0.0 + c0 * x0 + c1 * x1) / div
+                total += (c0 * x0 + c1 * x1) / div
             return -total
         bb = b * b
         if n == 3 and self.n == 3:
             x0, x1, x2 = x
             for lam, c0, c1, c2 in self._terms:
-                total += (0.0 + c0 * x0 + c1 * x1 + c2 * x2) / (bb * lam + 1.0)
+                total += (c0 * x0 + c1 * x1 + c2 * x2) / (bb * lam + 1.0)
             return -b * total
         if n == 2 and self.n == 2:
             x0, x1 = x
             for lam, c0, c1 in self._terms:
-                total += (0.0 + c0 * x0 + c1 * x1) / (bb * lam + 1.0)
+                total += (c0 * x0 + c1 * x1) / (bb * lam + 1.0)
             return -b * total
         for lam, row in zip(self._lam, self._rows[0]):
             acc = 0.0

@@ -38,15 +38,17 @@ class PositionObserver:
 
     @property
     def disturbance(self) -> Vec3:
-        e = self.eso
-        return (e[0].disturbance, e[1].disturbance, e[2].disturbance)
+        e0, e1, e2 = self.eso
+        return (e0.state[2], e1.state[2], e2.state[2])      # LinearESO.disturbance
 
     def update(self, meas: Measurement, thrust: float) -> None:
         """Feed the applied thrust along the measured thrust axis (SPEC section 6)."""
         b_applied = thrust / self.mass
         axis, pos = meas.thrust_axis, meas.position
-        for i in range(3):
-            self.eso[i].update(pos[i], b_applied * axis[i])
+        e0, e1, e2 = self.eso
+        e0.update(pos[0], b_applied * axis[0])
+        e1.update(pos[1], b_applied * axis[1])
+        e2.update(pos[2], b_applied * axis[2])
 
     def row(self) -> PositionObserverRow:
         e = self.eso
@@ -69,15 +71,16 @@ class AttitudeObserver:
 
     @property
     def disturbance(self) -> Vec3:
-        e = self.eso
-        return (e[0].disturbance, e[1].disturbance, e[2].disturbance)
+        e0, e1, e2 = self.eso
+        return (e0.state[2], e1.state[2], e2.state[2])      # LinearESO.disturbance
 
     def update(self, meas: Measurement, virtual: Sequence[float]) -> None:
         """Feed the applied virtual input; yaw is continuous around the observer's estimate."""
-        angles, yaw_est = meas.euler, self.eso[2].state[0]
-        y = (angles[0], angles[1], yaw_est + wrap_angle(angles[2] - yaw_est))
-        for i in range(3):
-            self.eso[i].update(y[i], virtual[i])
+        e0, e1, e2 = self.eso
+        angles, yaw_est = meas.euler, e2.state[0]
+        e0.update(angles[0], virtual[0])
+        e1.update(angles[1], virtual[1])
+        e2.update(yaw_est + wrap_angle(angles[2] - yaw_est), virtual[2])
 
     def row(self) -> AttitudeObserverRow:
         e = self.eso

@@ -169,3 +169,35 @@ def test_positive_input_weights_required():
     a, b0 = ALT
     with pytest.raises(ValueError, match='positive'):
         LinearMPC(a, b0, (25.0, 1.0, 2.0), (0.0,), 10, 10)
+
+
+def _generic_first_move(mpc, x, b):
+    """The first move exactly as the generic loop of ``first_move`` writes it (any number of
+    states): per term ``acc = 0.0; acc += c x`` then ``total += acc / (b^2 lam + 1)``."""
+    total = 0.0
+    for lam, row in zip(mpc._lam, mpc._rows[0]):
+        acc = 0.0
+        for c, xi in zip(row, x):
+            acc += c * xi
+        total += acc / (b * b * lam + 1.0)
+    return -b * total
+
+
+@pytest.mark.parametrize('states', [2, 3])
+def test_the_unrolled_first_move_is_the_generic_loop_bit_for_bit(states):
+    # The hot path drops the generic loop's leading 0.0 + (it only changes -0.0 into +0.0,
+    # which the sum cannot tell apart): check that, with signed zeros among the inputs.
+    if states == 3:
+        a, b0 = integral_error_model(DT)
+        mpc = LinearMPC(a, b0, [40.0, 1.0, 5.0], [0.5], 10, 10)
+    else:
+        mpc = LinearMPC(np.array([[1.0, DT], [0.0, 1.0]]), np.array([[0.0], [DT]]),
+                        [80.0, 0.5], [1e-3], 10, 10)
+    rng = np.random.default_rng(7)
+    values = [0.0, -0.0, 1e-300, -1e-300, 3.5, -2.25]
+    for _ in range(2000):
+        x = tuple(float(v) if rng.random() < 0.5 else float(rng.choice(values)) * rng.random()
+                  for v in rng.normal(size=states))
+        for b in (1.0, float(rng.uniform(0.2, 20.0)), 0.0, -0.0):
+            got, want = mpc.first_move(x, b), _generic_first_move(mpc, x, b)
+            assert np.float64(got).tobytes() == np.float64(want).tobytes(), (x, b)

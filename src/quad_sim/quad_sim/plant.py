@@ -158,6 +158,39 @@ def step_count(duration: float, dt: float) -> int:
     return int(round(duration / dt))
 
 
+def _stage(s: Sequence[float], k: Sequence[float], c: float) -> State:
+    """``s + c k`` of two 13-float states (an RK4 stage's state), element by element: written
+    out, three times faster than a comprehension over ``zip`` (the same floats)."""
+    s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12 = s
+    k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12 = k
+    return (s0 + c * k0, s1 + c * k1, s2 + c * k2, s3 + c * k3, s4 + c * k4, s5 + c * k5,
+            s6 + c * k6, s7 + c * k7, s8 + c * k8, s9 + c * k9, s10 + c * k10, s11 + c * k11,
+            s12 + c * k12)
+
+
+def _rk4_sum(s: Sequence[float], k1: Sequence[float], k2: Sequence[float],
+             k3: Sequence[float], k4: Sequence[float], sixth: float) -> list[float]:
+    """``s + h/6 (k1 + 2 k2 + 2 k3 + k4)`` element by element, written out as ``_stage``."""
+    s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12 = s
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12 = k1
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12 = k2
+    c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11, c12 = k3
+    d0, d1, d2, d3, d4, d5, d6, d7, d8, d9, d10, d11, d12 = k4
+    return [s0 + sixth * (a0 + 2.0 * b0 + 2.0 * c0 + d0),
+            s1 + sixth * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
+            s2 + sixth * (a2 + 2.0 * b2 + 2.0 * c2 + d2),
+            s3 + sixth * (a3 + 2.0 * b3 + 2.0 * c3 + d3),
+            s4 + sixth * (a4 + 2.0 * b4 + 2.0 * c4 + d4),
+            s5 + sixth * (a5 + 2.0 * b5 + 2.0 * c5 + d5),
+            s6 + sixth * (a6 + 2.0 * b6 + 2.0 * c6 + d6),
+            s7 + sixth * (a7 + 2.0 * b7 + 2.0 * c7 + d7),
+            s8 + sixth * (a8 + 2.0 * b8 + 2.0 * c8 + d8),
+            s9 + sixth * (a9 + 2.0 * b9 + 2.0 * c9 + d9),
+            s10 + sixth * (a10 + 2.0 * b10 + 2.0 * c10 + d10),
+            s11 + sixth * (a11 + 2.0 * b11 + 2.0 * c11 + d11),
+            s12 + sixth * (a12 + 2.0 * b12 + 2.0 * c12 + d12)]
+
+
 def _dynamics(config: PlantConfig) -> Callable[..., tuple[State, tuple]]:
     """The right-hand side of SPEC section 2 (and 11) for ``config``, as a function.
 
@@ -352,11 +385,11 @@ class Plant:
         # the first stage's air effect is also the step's report
         k1, aero0 = rhs(s0, wind, thrusts, w_sq, u, gyro, speeds)
         half = 0.5 * h     # as evaluated in a + 0.5 * h * b (and h / 6.0 in _advance)
-        k2 = rhs([a + half * b for a, b in zip(s0, k1)], wind, thrusts, w_sq, u, gyro,
+        k2 = rhs(_stage(s0, k1, half), wind, thrusts, w_sq, u, gyro,
                  speeds)[0]
-        k3 = rhs([a + half * b for a, b in zip(s0, k2)], wind, thrusts, w_sq, u, gyro,
+        k3 = rhs(_stage(s0, k2, half), wind, thrusts, w_sq, u, gyro,
                  speeds)[0]
-        k4 = rhs([a + h * b for a, b in zip(s0, k3)], wind, thrusts, w_sq, u, gyro, speeds)[0]
+        k4 = rhs(_stage(s0, k3, h), wind, thrusts, w_sq, u, gyro, speeds)[0]
         self.rotor_speeds = speeds
         self._advance(s0, k1, k2, k3, k4)
         return self._report(speeds, saturated, aero0)
@@ -374,18 +407,16 @@ class Plant:
         rhs = self._rhs
         k1, aero0 = rhs(s0, wind, th0, sq0, u0, g0, w0)
         half = 0.5 * h
-        k2 = rhs([a + half * b for a, b in zip(s0, k1)], wind, thh, sqh, uh, gh, w_half)[0]
-        k3 = rhs([a + half * b for a, b in zip(s0, k2)], wind, thh, sqh, uh, gh, w_half)[0]
-        k4 = rhs([a + h * b for a, b in zip(s0, k3)], wind, th1, sq1, u1, g1, w_full)[0]
+        k2 = rhs(_stage(s0, k1, half), wind, thh, sqh, uh, gh, w_half)[0]
+        k3 = rhs(_stage(s0, k2, half), wind, thh, sqh, uh, gh, w_half)[0]
+        k4 = rhs(_stage(s0, k3, h), wind, th1, sq1, u1, g1, w_full)[0]
         self.rotor_speeds = w_full
         self._advance(s0, k1, k2, k3, k4)
         return self._report(w0, saturated, aero0)
 
     def _advance(self, s0, k1, k2, k3, k4) -> None:
         """The RK4 update, quaternion renormalisation and the failure checks."""
-        sixth = self.config.time_step / 6.0
-        s = [a + sixth * (b + 2.0 * c + 2.0 * d + e)
-             for a, b, c, d, e in zip(s0, k1, k2, k3, k4)]
+        s = _rk4_sum(s0, k1, k2, k3, k4, self.config.time_step / 6.0)
         norm = math.sqrt(s[6] * s[6] + s[7] * s[7] + s[8] * s[8] + s[9] * s[9])
         if norm > 0.0:
             s[6:10] = s[6] / norm, s[7] / norm, s[8] / norm, s[9] / norm

@@ -442,6 +442,8 @@ class Plant:
             self.state = tuple(s)
         qw, qx, qy, qz = s[6:10]
         cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy)
-        tilt = math.acos(max(-1.0, min(1.0, cos_tilt)))
+        # max(-1, min(1, c)) as conditionals (the same, NaN included: min(1, nan) is 1)
+        cos_tilt = cos_tilt if cos_tilt < 1.0 else 1.0
+        tilt = math.acos(cos_tilt if cos_tilt > -1.0 else -1.0)
         if self.failure is None and tilt > c.max_tilt_crash:
             self.failure = f'tilt {tilt:.2f} rad beyond max_tilt_crash = {c.max_tilt_crash:g} rad'

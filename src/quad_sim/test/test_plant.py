@@ -426,3 +426,23 @@ def test_a_non_finite_state_is_a_failure_and_a_huge_finite_one_is_not(plant_para
     plant.step(hover, (0.0, 0.0, 0.0))
     assert math.isinf(sum(plant.state)) and all(math.isfinite(v) for v in plant.state)
     assert plant.failure is None
+
+
+def test_mixer_clamp_is_min_max_for_special_inputs(plant_params):
+    # The inverse mixer clamps with conditionals, not min/max: the same floats, NaN and
+    # signed zeros included (the reference below is min(max(s, 0), w_max^2) on M^-1 U).
+    v = PlantConfig.from_params(plant_params).vehicle
+    lam, mu, arm = v.thrust_coefficient, v.torque_coefficient, v.arm_length
+    w_max_sq = 1000.0 ** 2
+    specials = (math.nan, math.inf, -math.inf, 0.0, -0.0, 1e300, -1e300, 5.0, -5.0)
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        u = tuple(float(rng.choice(specials)) if rng.random() < 0.4 else float(rng.normal(5, 3))
+                  for _ in range(4))
+        out, saturated = mixer.inverse(lam, mu, arm, w_max_sq, u)
+        total, roll, pitch, yaw = u[0] / lam, u[1] / (lam * arm), u[2] / (lam * arm), u[3] / mu
+        odd, even = 0.5 * (total - yaw), 0.5 * (total + yaw)
+        raw = (0.5 * (odd - pitch), 0.5 * (even - roll), 0.5 * (odd + pitch), 0.5 * (even + roll))
+        want = tuple(min(max(s, 0.0), w_max_sq) for s in raw)
+        assert np.array(out).tobytes() == np.array(want).tobytes(), u
+        assert saturated == (want != raw)

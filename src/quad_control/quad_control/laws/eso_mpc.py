@@ -119,7 +119,10 @@ class EsoMpcPositionLaw:
             u1_move = self._qp[0].first_move(ez, b_z, self.min_thrust - u1_ref + comp_z,
                                              self.max_thrust - u1_ref + comp_z)
         thrust = u1_ref + u1_move - comp_z                   # eq 23
-        thrust = min(max(thrust, self.min_thrust), self.max_thrust)
+        # min(max(thrust, lo), hi) as conditionals (the same, NaN included)
+        lo, hi = self.min_thrust, self.max_thrust
+        thrust = lo if lo > thrust else thrust
+        thrust = hi if hi < thrust else thrust
         if thrust <= 0.0:
             # No thrust (clipped to min_thrust = 0, e.g. by a noisy vertical velocity): the
             # x-y input gain b = U1/m is 0 and eq 15/24 divide by it.  With no thrust there
@@ -165,14 +168,20 @@ class EsoMpcAttitudeLaw:
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:
         angles, rates = meas.euler, meas.euler_rates
-        lim = self.limit
-        v = [0.0, 0.0, 0.0]
-        for i in range(3):
-            err = wrap_angle(angles[i] - setpoint[i])
-            if self._qp is None:
-                v_hat = self.mpc[i].first_move((err, rates[i]))
-            else:
-                v_hat = self._qp[i].first_move((err, rates[i]), 1.0, -lim, lim)
-            v[i] = v_hat - disturbance[i]                    # eq 32
+        e0 = wrap_angle(angles[0] - setpoint[0])
+        e1 = wrap_angle(angles[1] - setpoint[1])
+        e2 = wrap_angle(angles[2] - setpoint[2])
+        r0, r1, r2 = rates
+        if self._qp is None:
+            m0, m1, m2 = self.mpc
+            v_hat = (m0.first_move((e0, r0)), m1.first_move((e1, r1)), m2.first_move((e2, r2)))
+        else:
+            lim = self.limit
+            q0, q1, q2 = self._qp
+            v_hat = (q0.first_move((e0, r0), 1.0, -lim, lim),
+                     q1.first_move((e1, r1), 1.0, -lim, lim),
+                     q2.first_move((e2, r2), 1.0, -lim, lim))
+        v = (v_hat[0] - disturbance[0], v_hat[1] - disturbance[1],     # eq 32
+             v_hat[2] - disturbance[2])
         torque = torques_from_virtual(v, rates, *self.inertia)
-        return AttitudeCommand(ControlInput(setpoint.thrust, *torque), (v[0], v[1], v[2]))
+        return AttitudeCommand(ControlInput(setpoint.thrust, *torque), v)

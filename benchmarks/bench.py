@@ -4,7 +4,10 @@ floor measured in the same run; not a test.
 
 Modes (``--modes``; every run is a fresh process, ``worker.py``, started by this one):
 
-``no-ros``            ``quad_bringup.loop.run``, closed-form MPC: wall time of the loop.
+``no-ros``            ``quad_bringup.loop.run``, closed-form MPC: wall time of the loop, the
+                      fastest of ``NO_ROS_LOOPS`` loops in the worker (a 0.25 s loop on this
+                      shared machine varies by 30 % between processes; the fastest of three
+                      is what the code costs, the rest is other load).
 ``no-ros-osqp``       the same with ``mpc_solver: osqp``.
 ``in-process``        the real launcher (``quad_bringup.launch.main --in-process``, recorder on)
                       in the worker process, as ``ros2_ws/launch.py --in-process`` runs it.
@@ -69,6 +72,8 @@ from benchlib import fmt_spread, spread  # noqa: E402
 NEW_MODES = ('no-ros', 'no-ros-osqp', 'in-process', 'processes', 'floor-in-process',
              'floor-processes')
 OLD_MODES = ('old-no-ros', 'old-in-process', 'old-processes')
+#: loops per no-ROS speed run, the fastest reported (the memory case runs one)
+NO_ROS_LOOPS = 3
 GRAPH_MODES = ('in-process', 'processes', 'old-in-process', 'old-processes')
 FLOOR_OF = {'in-process': 'floor-in-process', 'processes': 'floor-processes',
             'old-in-process': 'floor-in-process', 'old-processes': 'floor-processes'}
@@ -224,7 +229,7 @@ def mode_task(mode: str, args: argparse.Namespace, domains: dict[str, int],
     base = mode[4:] if code == 'old' else mode
     if base in ('no-ros', 'no-ros-osqp'):
         return 'noros', {'solver': 'osqp' if base == 'no-ros-osqp' else 'closed_form',
-                         'duration': args.duration}, code
+                         'duration': args.duration, 'loops': NO_ROS_LOOPS}, code
     if base in ('in-process', 'processes'):
         cfg = {'code': code, 'mode': base, 'out': None, 'domain': domains[mode],
                'timeout': args.timeout, 'duration': args.duration}

@@ -279,11 +279,15 @@ def task_noros(cfg: dict) -> dict:
     params = paper_params(cfg.get('duration'), over)
     rss_before = maxrss_kb()
     sink = LineSink()
+    walls = []
     with contextlib.redirect_stdout(sink):
-        rec = loop.run(params)
+        for _ in range(int(cfg.get('loops', 1))):
+            rec = None                    # the previous record freed before the next run
+            rec = loop.run(params)
+            walls.append(rec.meta['run']['wall_time'])
     rss = maxrss_kb()
     run = rec.meta['run']
-    out = {'loop_wall': run['wall_time'], 'failure': run.get('failure'),
+    out = {'loop_wall': min(walls), 'loop_walls': walls, 'failure': run.get('failure'),
            'steps': len(rec.stamps['odometry']), 'sim_time': params['plant']['duration'],
            'maxrss_kb': rss, 'maxrss_before_loop_kb': rss_before, 'stdout_lines': sink.lines}
     if cfg.get('save'):
@@ -495,7 +499,10 @@ def task_floor(cfg: dict) -> dict:
                 codes = {n: p.poll() for n, p in group.procs.items()}
                 if codes[sink_name] == 0:
                     break
-                failed = [(n, c) for n, c in codes.items() if c is not None]
+                # a node that ends cleanly before the sink (the visualizer's floor node sees
+                # the last step as early as the recorder's) is done, not failed; one that
+                # ends early and cleanly would stall the round, which the timeout catches
+                failed = [(n, c) for n, c in codes.items() if c not in (None, 0)]
                 if failed:
                     name, c = failed[0]
                     raise RuntimeError(f'floor node {name} exited with {c}:\n{group.tail(name)}')

@@ -23,7 +23,7 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 #: Named controllers: overrides applied on top of the scenario.
 CONTROLLERS: dict[str, dict[str, Any]] = {
@@ -610,6 +610,15 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
             figs.append(png)
         body += [f'![{p.stem}]({p.relative_to(out_dir).as_posix()})' + '\n' for p in figs]
         # ---- pooled win rates --------------------------------------------------------------
+        def pooled_table(cell: Callable[[Any], str]) -> list[str]:
+            """A controller x condition table of the pooled stats, the ESO-MPC left out."""
+            rows = ['| controller | ' + ' | '.join(_cond_label(*c) for c in conds) + ' |',
+                    '|---|' + '---:|' * len(conds)]
+            rows += [f'| {_label(c)} | ' + ' | '.join(
+                cell(stats[cond]['pooled'].get(c)) for cond in conds) + ' |'
+                for c in ctrls if c != REFERENCE]
+            return rows
+
         if REFERENCE in ctrls and len(ctrls) > 1:
             body += ['### Paired win rate against the ESO-MPC, pooled over W20', '',
                      'Fraction of paired runs (same condition, W20 and seed) in which the '
@@ -617,29 +626,14 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
                      f'{100 * CI_LEVEL:g} % bootstrap interval (seeds resampled within each W20, '
                      f'{BOOTSTRAP_RESAMPLES} resamples, generator seed {BOOTSTRAP_SEED}). '
                      'Above 0.5: the controller is better more often than not.', '',
-                     '| controller | ' + ' | '.join(_cond_label(*c) for c in conds) + ' |',
-                     '|---|' + '---:|' * len(conds)]
-            for c in ctrls:
-                if c == REFERENCE:
-                    continue
-                body.append(f'| {_label(c)} | ' + ' | '.join(
-                    _rate(stats[cond]['pooled'].get(c)) for cond in conds) + ' |')
+                     ] + pooled_table(_rate)
             body += ['', '### Control effort relative to the ESO-MPC', '',
                      'Median over paired runs of the ratio controller / ESO-MPC of the two '
                      'budget measures the baselines were tuned under (`force_effort` = '
                      'int |U1 R e3 - m g e3|^2 dt, `moment_effort` = int |U2| + |U3| + |U4| dt; '
                      '`docs/baseline_tuning.md`), force / moment.', '',
-                     '| controller | ' + ' | '.join(_cond_label(*c) for c in conds) + ' |',
-                     '|---|' + '---:|' * len(conds)]
-            for c in ctrls:
-                if c == REFERENCE:
-                    continue
-                cells = []
-                for cond in conds:
-                    st = stats[cond]['pooled'].get(c, {})
-                    cells.append(f'{_fmt(st.get("force_effort"), 2)} / '
-                                 f'{_fmt(st.get("moment_effort"), 2)}')
-                body.append(f'| {_label(c)} | ' + ' | '.join(cells) + ' |')
+                     ] + pooled_table(lambda st: f'{_fmt((st or {}).get("force_effort"), 2)} / '
+                                                 f'{_fmt((st or {}).get("moment_effort"), 2)}')
             body.append('')
         # ---- per condition -----------------------------------------------------------------
         for cond in conds:

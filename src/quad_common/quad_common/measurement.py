@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, NamedTuple, Sequence
 
+from .finite import first_non_finite
 from .layouts import MessageError
 from .topics import ODOMETRY_TYPE
 
@@ -35,12 +36,9 @@ def measure(row: Sequence[float]) -> Measurement:
     """Convert an odometry row; raise MessageError for non-finite or non-unit input."""
     if len(row) != 13:
         raise MessageError(f'odometry row has {len(row)} values, expected 13')
-    # a non-finite value makes the sum inf or nan; only then is each value tested (a sum
-    # that overflows from finite values passes, as each of them does)
-    if not math.isfinite(sum(row)):
-        for v in row:
-            if not math.isfinite(v):
-                raise MessageError(f'odometry has a non-finite value ({v})')
+    bad = first_non_finite(row)
+    if bad is not None:
+        raise MessageError(f'odometry has a non-finite value ({bad})')
     x, y, z, qx, qy, qz, qw, vbx, vby, vbz, p, q, r = row
     norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
@@ -67,11 +65,9 @@ def measure(row: Sequence[float]) -> Measurement:
     pitch_rate = cr * q - sr * r
     yaw_rate = (sr * q + cr * r) / cp
     # finite inputs of absurd size (or rates at gimbal lock) can overflow what is derived
-    if not math.isfinite(velocity[0] + velocity[1] + velocity[2] + roll_rate + pitch_rate
-                         + yaw_rate):
-        for v in (*velocity, roll_rate, pitch_rate, yaw_rate):
-            if not math.isfinite(v):
-                raise MessageError(f'odometry velocity or rates too large: derived value {v}')
+    bad = first_non_finite((*velocity, roll_rate, pitch_rate, yaw_rate))
+    if bad is not None:
+        raise MessageError(f'odometry velocity or rates too large: derived value {bad}')
     return Measurement((x, y, z), velocity, (roll, pitch, yaw), (roll_rate, pitch_rate, yaw_rate),
                        (p, q, r), (r02, r12, r22),
                        (r00, r01, r02, r10, r11, r12, r20, r21, r22))

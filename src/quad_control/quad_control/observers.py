@@ -20,7 +20,18 @@ from .eso import LinearESO
 _ZERO3: Vec3 = (0.0, 0.0, 0.0)
 
 
-class PositionObserver:
+class _ObserverBank:
+    """Three LESOs, one per axis (``eso``), started from the first measurement."""
+
+    eso: tuple[LinearESO, LinearESO, LinearESO]
+
+    @property
+    def disturbance(self) -> Vec3:
+        e0, e1, e2 = self.eso
+        return (e0.state[2], e1.state[2], e2.state[2])      # LinearESO.disturbance
+
+
+class PositionObserver(_ObserverBank):
     """x, y, z LESOs (eq 21-24)."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
@@ -36,11 +47,6 @@ class PositionObserver:
             self.eso[i].reset(meas.position[i], meas.velocity[i])
         self.started = True
 
-    @property
-    def disturbance(self) -> Vec3:
-        e0, e1, e2 = self.eso
-        return (e0.state[2], e1.state[2], e2.state[2])      # LinearESO.disturbance
-
     def update(self, meas: Measurement, thrust: float) -> None:
         """Feed the applied thrust along the measured thrust axis (SPEC section 6)."""
         b_applied = thrust / self.mass
@@ -55,24 +61,19 @@ class PositionObserver:
         return PositionObserverRow(*e[0].state, *e[1].state, *e[2].state)
 
 
-class AttitudeObserver:
+class AttitudeObserver(_ObserverBank):
     """Roll, pitch, yaw LESOs (b = 1) of eq 28-32."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
         w0, dt, form = (params['attitude_eso_bandwidth'], params['time_step'],
                         params['eso_discretisation'])
-        self.eso = tuple(LinearESO(w0, dt, form) for _ in range(3))
+        self.eso = (LinearESO(w0, dt, form), LinearESO(w0, dt, form), LinearESO(w0, dt, form))
         self.started = False
 
     def start(self, meas: Measurement) -> None:
         for i in range(3):
             self.eso[i].reset(meas.euler[i], meas.euler_rates[i])
         self.started = True
-
-    @property
-    def disturbance(self) -> Vec3:
-        e0, e1, e2 = self.eso
-        return (e0.state[2], e1.state[2], e2.state[2])      # LinearESO.disturbance
 
     def update(self, meas: Measurement, virtual: Sequence[float]) -> None:
         """Feed the applied virtual input; yaw is continuous around the observer's estimate."""

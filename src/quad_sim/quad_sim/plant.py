@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Mapping, NamedTuple, Sequence
 
+from quad_common.finite import first_non_finite
 from quad_common.rotations import quaternion_wxyz_from_euler, rotation_from_quaternion_wxyz
 from quad_common.samples import OdometryRow, RotorSpeeds, WrenchRow
 
@@ -427,9 +428,7 @@ class Plant:
         """Ground contact, tilt limit, non-finite state of ``s`` (the new state as a list);
         sets ``failure`` (and stops)."""
         c = self.config
-        # a non-finite entry makes the sum inf or nan; a finite sum (the usual case) saves
-        # the test of each entry, which runs only when the sum is not finite
-        if not math.isfinite(sum(s)) and not all(math.isfinite(a) for a in s):
+        if first_non_finite(s) is not None:
             self.failure = 'non-finite state'
             return
         if s[2] < 0.0:

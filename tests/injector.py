@@ -1,9 +1,9 @@
 """A rogue publisher for the fault tests: joins a running graph and sends what it is told.
 
-    python tests/injector.py MODE [--seconds S] [--count N]
+    python tests/injector.py MODE [--seconds S] [--count N] [--after T]
 
 Run with the graph's ROS_DOMAIN_ID.  It waits (at most 60 s) until the graph runs (a /clock
-message arrives), then:
+message stamped at or after ``--after`` seconds, default 0, arrives), then:
 
 * ``flood``: stale step-0 duplicates of well-formed messages on /quad/control and
   /quad/wind_velocity, as fast as it can, for ``--seconds``;
@@ -61,17 +61,24 @@ def main() -> int:
     ap.add_argument('mode', choices=('flood', 'spoof', 'malformed', 'future'))
     ap.add_argument('--seconds', type=float, default=3.0)
     ap.add_argument('--count', type=int, default=3)
+    ap.add_argument('--after', type=float, default=0.0,
+                    help='start only once /clock has reached this simulated time (s)')
     args = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node('injector', namespace='quad')
     qos = QoSProfile(depth=10)
     started: list = []
-    node.create_subscription(Clock, '/clock', started.append, qos)
+
+    def on_clock(msg: Clock) -> None:
+        if msg.clock.sec + msg.clock.nanosec * 1e-9 >= args.after:
+            started.append(msg)
+
+    node.create_subscription(Clock, '/clock', on_clock, qos)
     deadline = time.monotonic() + 60.0
     while not started and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
     if not started:
-        print('no graph', file=sys.stderr)
+        print(f'no graph past t = {args.after} s', file=sys.stderr)
         return 1
     sent = 0
     if args.mode == 'flood':

@@ -154,10 +154,16 @@ def test_a_second_graph_on_a_busy_domain_is_refused(tmp_path, domain_id):
 # --- 5. floods and spoofs cannot stall the graph ---------------------------------------------
 def test_a_flood_of_stale_duplicates_leaves_the_run_bit_identical(tmp_path, domain_id):
     """3 s of stale step-0 copies on both plant inputs (several thousand messages): rejected,
-    the trajectory exactly the undisturbed one."""
+    the trajectory exactly the undisturbed one.
+
+    The flood starts once /clock is past 0.5 s, so that every copy is stale.  A copy that
+    reached the plant before the run's own step-0 control would be a second, different
+    message for the awaited step: the plant ends that run loudly (exit 1), which is right
+    and is what the spoof test below checks; CI once hit exactly that race when the flood
+    began at the first /clock."""
     out = tmp_path / 'run'
     proc = start_launch([*SHORT_ARGS, '--real-time-factor', '1'], out, domain_id)
-    rogue = inject('flood', domain_id, '--seconds', '3')
+    rogue = inject('flood', domain_id, '--seconds', '3', '--after', '0.5')
     try:
         r_out, r_err = rogue.communicate(timeout=90)
         code, _, err = finish(proc, 120)

@@ -109,6 +109,15 @@ def wait_for(cond, timeout: float, what: str, poll: float = 0.05) -> None:
         time.sleep(poll)
 
 
+def wait_for_log(out: Path, node: str, text: str, timeout: float = 60.0) -> None:
+    """Wait (bounded) until the launcher's log of ``node`` in ``out`` holds ``text``: how a
+    test knows that a run stands (``'every node is matched'`` in the plant's log) instead of
+    a fixed sleep, which on a slow machine may come too early or after a short run ended."""
+    log = out / 'logs' / f'{node}.log'
+    wait_for(lambda: log.exists() and text in log.read_text(errors='replace'), timeout,
+             f'{text!r} in {log}')
+
+
 def _names(pid: int, out: Path) -> bool:
     try:
         return str(out).encode() in Path(f'/proc/{pid}/cmdline').read_bytes()

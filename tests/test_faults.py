@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from launching import wait_for_log
 
 from quad_bringup import launch, loop, scenario
 
@@ -132,10 +133,10 @@ def test_a_second_graph_on_a_busy_domain_is_refused(tmp_path, domain_id):
     """A plant started on the domain of a running graph refuses with exit 2 and one line
     naming the domain and the node already there; the running graph is not disturbed."""
     out = tmp_path / 'run'
-    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '2'], out, domain_id)
+    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '1'], out, domain_id)
     second = None
     try:
-        time.sleep(3.0)               # the first graph runs
+        wait_for_log(out, 'plant', 'every node is matched')   # then 6 s at real time
         second = subprocess.run([sys.executable, '-m', 'quad_sim.plant_node', '--ros-args', '-r',
                                  '__ns:=/quad'], env=env_for(domain_id), capture_output=True,
                                 text=True, timeout=60)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from launching import launch_into as run_launch
+from launching import wait_for_log
 
 from quad_bringup import launch, loop, scenario
 from quad_common import graph
@@ -103,7 +104,8 @@ def test_killed_node_stops_the_launch_and_is_named(tmp_path, domain_id):
         if pids.exists() and len(json.loads(pids.read_text() or '{}')) == len(graph.NODES):
             break
         time.sleep(0.2)
-    time.sleep(4.0)  # let the run get going
+    wait_for_log(out, 'plant', 'every node is matched')
+    time.sleep(1.0)  # let the run get going
     assert proc.poll() is None, proc.communicate()
     os.kill(json.loads(pids.read_text())['wind'], signal.SIGKILL)
     killed_at = time.monotonic()

@@ -44,6 +44,7 @@ from launching import (
     read_pids,
     run_launch,
     wait_for,
+    wait_for_log,
     wait_gone,
 )
 
@@ -446,7 +447,8 @@ def _running_graph(children, tmp_path, domain_id, name='run'):
     n_nodes = len(graph.NODES)
     wait_for(lambda: len(read_pids(out)) == n_nodes or proc.poll() is not None, 60,
              'every node started')
-    time.sleep(3.0)   # start-up (about 1 s here), then the run steps
+    wait_for_log(out, 'plant', 'every node is matched')
+    time.sleep(1.0)   # the run steps
     assert proc.poll() is None, proc.communicate()
     return proc, out, read_pids(out)
 

@@ -62,6 +62,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from quad_analysis.anchor import PAPER_SEED_1
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 WORKER = HERE / 'worker.py'
@@ -84,9 +86,7 @@ TARGET_TREE_MB = 400.0
 #: Issue 17's targets: peak growth per step, and the 400 s peaks (MB).
 TARGET_GROWTH_BYTES = 1024.0
 TARGET_PEAK_400_MB = {'no-ros': 110.0, 'in-process': 200.0}
-#: The regression anchor (tests/test_anchor_and_presets.py): paper scenario, seed 1, 40 s.
-ANCHOR = {'rmse_3d_after_5s': 0.031156036136123715, 'max_error_wind': 0.1294291160013314,
-          'control_effort': 37.55937033602874}
+ANCHOR = PAPER_SEED_1   # the regression anchor (quad_analysis.anchor)
 LABELS = {
     'no-ros': 'no-ROS loop, closed-form MPC', 'no-ros-osqp': 'no-ROS loop, OSQP MPC',
     'in-process': 'graph, one process', 'processes': 'graph, one process per node',

@@ -3,18 +3,24 @@
 The anchor: the no-ROS loop on the paper scenario with seed 1 gives exactly the numbers every
 change since the paper reproduction has kept (README; a change that moves them must say why
 in its commit).  The graph modes equal the no-ROS loop bit for bit (tests/test_graph.py), so
-this pins all three.  The values depend on this machine's numpy/BLAS build only through the
-controllers' linear algebra, which has not changed.
+this pins all three.  The values are the same whichever OpenBLAS kernel or numpy SIMD level
+runs (the controllers' gains avoid BLAS: quad_control.linalg); the test below forces four
+kernels to show it.
 """
 from __future__ import annotations
 
+import json
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+from quad_analysis.anchor import PAPER_SEED_1
 from quad_analysis.metrics import compute_metrics
 from quad_bringup import loop, scenario
 from quad_common.parameters import resolve
@@ -23,14 +29,40 @@ from quad_sim.sensors import NOISY_PARAMETERS, SENSORS, NoisySensor
 from quad_wind.dryden import DrydenConfig, DrydenWind
 
 PRESETS = Path(scenario.CONFIG_DIR) / 'presets'
-ANCHOR = {'rmse_3d_after_5s': 0.031156036136123715, 'max_error_wind': 0.1294291160013314,
-          'control_effort': 37.55937033602874}
+ANCHOR = PAPER_SEED_1   # the regression anchor (quad_analysis.anchor)
 
 
 def test_paper_scenario_seed_1_is_the_anchor():
     params = scenario.load([scenario.scenario_path('paper')])
     m = compute_metrics(loop.run(params), scenario.flat(params))
-    assert {k: m[k] for k in ANCHOR} == ANCHOR
+    assert {k: m[k] for k in ANCHOR} == ANCHOR, (
+        'the anchor moved; on a CPU without FMA or with another C library only the last '
+        'digits may (quad_analysis.anchor says which)')
+
+
+ANCHOR_SCRIPT = """
+import json
+from quad_analysis.metrics import compute_metrics
+from quad_bringup import loop, scenario
+params = scenario.load([scenario.scenario_path('paper')])
+m = compute_metrics(loop.run(params), scenario.flat(params))
+print(json.dumps([m['rmse_3d_after_5s'], m['max_error_wind'], m['control_effort']]))
+"""
+
+
+@pytest.mark.parametrize('env', [{'OPENBLAS_CORETYPE': 'Prescott'},
+                                 {'OPENBLAS_CORETYPE': 'Sandybridge'},
+                                 {'NPY_DISABLE_CPU_FEATURES': 'X86_V3 X86_V4 AVX512_ICL'}],
+                         ids=['sse3-kernel', 'avx-kernel', 'no-numpy-simd'])
+def test_the_anchor_holds_under_another_blas_kernel_or_simd_level(env):
+    """The anchor is a property of the model, not of the BLAS build: forcing an OpenBLAS
+    kernel, or numpy's baseline SIMD, gives the same floats (json round-trips them exactly).
+    It failed before the gains left BLAS (quad_control.linalg)."""
+    res = subprocess.run([sys.executable, '-c', ANCHOR_SCRIPT], env={**os.environ, **env},
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout) == [ANCHOR[k] for k in ('rmse_3d_after_5s', 'max_error_wind',
+                                                          'control_effort')], env
 
 
 def test_drag_preset_loads():

@@ -29,12 +29,12 @@ import pytest
 from launching import assert_same_record
 from launching import launch_into as run_launch
 
+from quad_analysis.anchor import PAPER_SEED_1
 from quad_analysis.metrics import _keys, compute_metrics, true_disturbances
 from quad_bringup import launch, loop, scenario
 from quad_recording.bag_reader import read_bag
 
-ANCHOR = {'rmse_3d_after_5s': 0.031156036136123715, 'max_error_wind': 0.1294291160013314,
-          'control_effort': 37.55937033602874}
+ANCHOR = PAPER_SEED_1   # the regression anchor (quad_analysis.anchor)
 
 
 def rotation_vectors(q_true: np.ndarray, q_meas: np.ndarray) -> np.ndarray:

@@ -10,7 +10,11 @@ continuous observer instead would bias E3 by about ``-w0^3 dt^2 / 12`` times the
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from quad_control.linalg import matmul, solve
 
 #: SPEC section 6: the closed loop was seen to diverge at w0 dt = 1.2 although the observer
 #: alone is stable there, so bandwidths beyond w0 dt = 0.5 are refused.
@@ -40,7 +44,7 @@ class LinearESO:
         if discretisation == 'euler':
             ad = np.eye(3) + dt * a_cl
             gd = dt * np.eye(3)
-            gu, gy = gd[:, 1], gd @ gain     # E+ = Ad E + Gd (e2 (b u - g) + L y)
+            gu, gy = gd[:, 1], dt * gain     # E+ = Ad E + Gd (e2 (b u - g) + L y)
         elif discretisation == 'zoh':
             # exact model of the chain of integrators with b u held over the step
             # exp(A dt) of the nilpotent chain is exactly I + A dt + (A dt)^2 / 2
@@ -48,10 +52,12 @@ class LinearESO:
             gu = np.array([0.5 * dt * dt, dt, 0.0])
             # Ackermann: Ld = p(Phi) O^-1 e3 with p(z) = (z - exp(-w0 dt))^3,
             # O = [C; C Phi; C Phi^2]
-            rho = np.exp(-w0 * dt)
+            # (quad_control.linalg, not BLAS: the same gain on every CPU)
+            rho = math.exp(-w0 * dt)
             shifted = phi - rho * np.eye(3)
-            obs = np.vstack([np.linalg.matrix_power(phi, i)[0] for i in range(3)])
-            gy = shifted @ shifted @ shifted @ np.linalg.solve(obs, np.array([0.0, 0.0, 1.0]))
+            obs = np.vstack([np.eye(3)[0], phi[0], matmul(phi, phi)[0]])
+            gy = matmul(shifted, matmul(shifted, matmul(shifted, solve(
+                obs, np.array([0.0, 0.0, 1.0])))))
             ad = phi - np.outer(gy, [1.0, 0.0, 0.0])
         else:
             raise ObserverError(f"unknown observer discretisation {discretisation!r} "

@@ -9,12 +9,17 @@ The position models have a time-varying input gain (``B = b B0`` with ``b = uz/m
 ``U1/m``).  With ``G = H0^T Qbar H0`` and ``R^-1/2 G R^-1/2 = V diag(l) V^T`` factored once,
 ``(b^2 G + Rbar)^-1`` is ``R^-1/2 V diag(1 / (b^2 l + 1)) V^T R^-1/2``, so each step's first
 move costs a few dozen flops instead of a fresh solve (exactly the same minimiser).
+
+The matrices are built with ``quad_control.linalg`` (no BLAS or LAPACK), so the gains, and
+every run, are the same to the last bit on every CPU.
 """
 from __future__ import annotations
 
 from typing import Sequence
 
 import numpy as np
+
+from quad_control.linalg import matmul, symmetric_eigen
 
 
 class MPCError(RuntimeError):
@@ -31,13 +36,13 @@ def prediction_matrices(a: np.ndarray, b: np.ndarray, n2: int, nu: int
         raise ValueError(f'horizons must satisfy 1 <= Nu <= N2 (got N2={n2}, Nu={nu})')
     powers = [np.eye(n)]
     for _ in range(n2):
-        powers.append(a @ powers[-1])
+        powers.append(matmul(a, powers[-1]))
     p = np.vstack(powers[1:])
     h = np.zeros((n2 * n, nu * m))
     for j in range(1, n2 + 1):          # predicted step k + j
         for i in range(j):              # input u(k + i) acts through A^(j-1-i) B
             col = min(i, nu - 1)
-            h[(j - 1) * n:j * n, col * m:(col + 1) * m] += powers[j - 1 - i] @ b
+            h[(j - 1) * n:j * n, col * m:(col + 1) * m] += matmul(powers[j - 1 - i], b)
     return p, h
 
 
@@ -61,13 +66,14 @@ class LinearMPC:
         self.p, self.h0 = prediction_matrices(self.a, self.b0, n2, nu)
         self.qbar = np.kron(np.eye(n2), q_mat)
         self.rbar = np.diag(np.tile(r_vec, nu))
-        self.g = self.h0.T @ self.qbar @ self.h0            # H0' Qbar H0
-        self.f = self.h0.T @ self.qbar @ self.p             # H0' Qbar P
+        h0_q = matmul(self.h0.T, self.qbar)
+        self.g = matmul(h0_q, self.h0)                       # H0' Qbar H0
+        self.f = matmul(h0_q, self.p)                        # H0' Qbar P
         # Factor once: R^-1/2 G R^-1/2 = V diag(lam) V^T
         r_isqrt = np.diag(1.0 / np.sqrt(np.diag(self.rbar)))
-        lam, v = np.linalg.eigh(r_isqrt @ self.g @ r_isqrt)
-        left = r_isqrt @ v                                   # (nu m) x (nu m)
-        right = v.T @ r_isqrt @ self.f                       # (nu m) x n
+        lam, v = symmetric_eigen(matmul(matmul(r_isqrt, self.g), r_isqrt))
+        left = matmul(r_isqrt, v)                            # (nu m) x (nu m)
+        right = matmul(matmul(v.T, r_isqrt), self.f)         # (nu m) x n
         self._lam = tuple(float(x) for x in lam)
         # first move, row j of input: u0_j = -b sum_i left[j, i] (right[i] . x) / (b^2 lam_i + 1)
         self._rows = [tuple(tuple(float(left[j, i] * right[i, k]) for k in range(n))
@@ -177,7 +183,7 @@ class ConstrainedMPC:
     def sequence(self, x: Sequence[float], b: float, lower: Sequence[float] | float,
                  upper: Sequence[float] | float) -> np.ndarray:
         """Optimal input sequence within the bounds; raises MPCError unless solved."""
-        q = 2.0 * b * (self.mpc.f @ np.asarray(x, float))
+        q = 2.0 * b * matmul(self.mpc.f, np.asarray(x, float))
         lo, hi = self._bounds(lower), self._bounds(upper)
         self._solver.update(Px=self._p_data(b), q=q, l=lo, u=hi)
         res = self._solver.solve(raise_error=False)   # status is checked below

@@ -1,0 +1,123 @@
+"""Linear algebra whose results do not depend on the CPU: the controllers' gain synthesis.
+
+numpy's ``@``, ``linalg.solve`` and ``linalg.eigh`` call OpenBLAS/LAPACK, which picks its
+kernels for the CPU it runs on (Haswell, SkylakeX, Zen, ...).  The kernels sum in different
+orders and some fuse multiply-adds, so the same gains came out different in their last bits
+on an Intel (AVX-512) and an AMD machine, and the seed-1 anchor with them (measured: five
+OPENBLAS_CORETYPE values gave four different anchors).  A reproducible simulation cannot let
+the kernel choose its numbers, so the gains are built here from elementwise numpy operations
+only, in a fixed order: each element of each result is the same sequence of IEEE-754
+operations on every machine.
+
+Sizes are the MPC horizons (10 in the paper, at most 200), so speed matters little: these run
+once per controller construction, never per step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Jacobi sweeps before giving up: cyclic Jacobi converges quadratically, in well under 20
+#: sweeps for the matrices here (test_linalg counts them on the MPCs' and random ones)
+MAX_SWEEPS = 60
+
+
+def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` as a sum of outer products taken in index order (no BLAS)."""
+    a = np.asarray(a, float)
+    b = np.asarray(b, float)
+    a2 = a.reshape(a.shape[0], -1) if a.ndim == 2 else a.reshape(1, -1)
+    b2 = b.reshape(b.shape[0], -1) if b.ndim >= 1 else b.reshape(1, 1)
+    if a2.shape[1] != b2.shape[0]:
+        raise ValueError(f'matmul: shapes {a.shape} and {b.shape} do not align')
+    out = np.zeros((a2.shape[0], b2.shape[1]))
+    for k in range(a2.shape[1]):
+        out += np.multiply.outer(a2[:, k], b2[k, :])
+    if a.ndim == 1:
+        out = out[0]
+    if b.ndim == 1:
+        out = out[..., 0]
+    return out
+
+
+def solve(a: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``x`` with ``a x = y`` (square ``a``, vector ``y``): Gaussian elimination with partial
+    pivoting (the first row of largest magnitude), then back substitution."""
+    m = np.array(a, float)
+    x = np.array(y, float).reshape(-1)
+    n = m.shape[0]
+    if m.shape != (n, n) or x.shape != (n,):
+        raise ValueError(f'solve: a {m.shape} and y {np.shape(y)} do not make a square system')
+    for col in range(n):
+        pivot = col + int(np.argmax(np.abs(m[col:, col])))
+        if m[pivot, col] == 0.0:
+            raise np.linalg.LinAlgError('solve: singular matrix')
+        if pivot != col:
+            m[[col, pivot]] = m[[pivot, col]]
+            x[[col, pivot]] = x[[pivot, col]]
+        for row in range(col + 1, n):
+            factor = m[row, col] / m[col, col]
+            m[row, col:] = m[row, col:] - factor * m[col, col:]
+            x[row] = x[row] - factor * x[col]
+    out = np.zeros(n)
+    for row in range(n - 1, -1, -1):
+        acc = x[row]
+        for k in range(row + 1, n):
+            acc = acc - m[row, k] * out[k]
+        out[row] = acc / m[row, row]
+    return out
+
+
+def symmetric_eigen(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending) and orthonormal eigenvectors (columns) of a symmetric matrix
+    (of its symmetric part ``(a + a^T) / 2``), ``a = V diag(lam) V^T``, by the cyclic Jacobi
+    method (Golub and Van Loan, Matrix Computations, 4th ed., section 8.5: the symmetric Schur
+    rotation of algorithm 8.5.1 and the cyclic sweep of 8.5.3)."""
+    s = np.array(a, float)
+    n = s.shape[0]
+    if s.shape != (n, n):
+        raise ValueError(f'symmetric_eigen: a square matrix, not {s.shape}')
+    # a product such as H^T Q H is symmetric only up to rounding: take its symmetric part
+    if np.max(np.abs(s - s.T), initial=0.0) > 1e-12 * np.max(np.abs(s), initial=0.0):
+        raise ValueError('symmetric_eigen: the matrix is not symmetric')
+    s = 0.5 * (s + s.T)
+    v = np.eye(n)
+    for _ in range(MAX_SWEEPS):
+        if not np.any(s[~np.eye(n, dtype=bool)]):
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = float(s[p, q])
+                if apq == 0.0:
+                    continue
+                app, aqq = float(s[p, p]), float(s[q, q])
+                # an element below the last bit of both diagonal entries is dropped (the
+                # test of Numerical Recipes' jacobi); it is how the sweeps end at exact zeros
+                g = 100.0 * abs(apq)
+                if abs(app) + g == abs(app) and abs(aqq) + g == abs(aqq):
+                    s[p, q] = s[q, p] = 0.0
+                    continue
+                h = aqq - app
+                if abs(h) + g == abs(h):
+                    t = apq / h                      # tau huge: t = 1 / (2 tau)
+                else:
+                    tau = 0.5 * h / apq
+                    t = math.copysign(1.0, tau) / (abs(tau) + math.sqrt(1.0 + tau * tau))
+                c = 1.0 / math.sqrt(1.0 + t * t)
+                sn = t * c
+                col_p, col_q = s[:, p].copy(), s[:, q].copy()
+                s[:, p] = c * col_p - sn * col_q
+                s[:, q] = sn * col_p + c * col_q
+                row_p, row_q = s[p, :].copy(), s[q, :].copy()
+                s[p, :] = c * row_p - sn * row_q
+                s[q, :] = sn * row_p + c * row_q
+                s[p, q] = s[q, p] = 0.0
+                vec_p, vec_q = v[:, p].copy(), v[:, q].copy()
+                v[:, p] = c * vec_p - sn * vec_q
+                v[:, q] = sn * vec_p + c * vec_q
+    else:
+        raise np.linalg.LinAlgError(f'symmetric_eigen: no convergence in {MAX_SWEEPS} sweeps')
+    lam = np.diag(s).copy()
+    order = np.argsort(lam, kind='stable')
+    return lam[order], v[:, order]

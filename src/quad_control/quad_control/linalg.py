@@ -69,11 +69,27 @@ def solve(a: np.ndarray, y: np.ndarray) -> np.ndarray:
     return out
 
 
+def round_robin_pairs(n: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The n - 1 (n even; n if odd) rounds of a cyclic sweep: each pair (p < q) of 0..n-1
+    exactly once, the pairs of one round disjoint (the "tournament" ordering of parallel
+    Jacobi, Golub and Van Loan 8.5.5), so one round's rotations are applied together."""
+    slots = list(range(n + n % 2))               # an odd n gets a bye slot, n
+    rounds = []
+    for _ in range(len(slots) - 1):
+        pairs = [(min(a, b), max(a, b)) for a, b in
+                 zip(slots[:len(slots) // 2], reversed(slots[len(slots) // 2:]))
+                 if max(a, b) < n]
+        if pairs:
+            rounds.append((np.array([a for a, _ in pairs]), np.array([b for _, b in pairs])))
+        slots = [slots[0], slots[-1], *slots[1:-1]]
+    return rounds
+
+
 def symmetric_eigen(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (ascending) and orthonormal eigenvectors (columns) of a symmetric matrix
     (of its symmetric part ``(a + a^T) / 2``), ``a = V diag(lam) V^T``, by the cyclic Jacobi
     method (Golub and Van Loan, Matrix Computations, 4th ed., section 8.5: the symmetric Schur
-    rotation of algorithm 8.5.1 and the cyclic sweep of 8.5.3)."""
+    rotation of algorithm 8.5.1, swept in the round-robin order of 8.5.5)."""
     s = np.array(a, float)
     n = s.shape[0]
     if s.shape != (n, n):
@@ -83,39 +99,42 @@ def symmetric_eigen(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError('symmetric_eigen: the matrix is not symmetric')
     s = 0.5 * (s + s.T)
     v = np.eye(n)
+    rounds = round_robin_pairs(n)
+    off_diagonal = ~np.eye(n, dtype=bool)
+    # done when off(S) <= eps |S|_F (Golub and Van Loan 8.5.3): the eigenvalues are then
+    # within eps |S|_F of the exact ones (8.1.12), as LAPACK's are
+    limit = np.finfo(float).eps * math.sqrt(float(np.sum(s * s)))
     for _ in range(MAX_SWEEPS):
-        if not np.any(s[~np.eye(n, dtype=bool)]):
+        s = np.triu(s) + np.triu(s, 1).T                # exactly symmetric again
+        if math.sqrt(float(np.sum(s[off_diagonal] ** 2))) <= limit:
             break
-        for p in range(n - 1):
-            for q in range(p + 1, n):
-                apq = float(s[p, q])
-                if apq == 0.0:
-                    continue
-                app, aqq = float(s[p, p]), float(s[q, q])
-                # an element below the last bit of both diagonal entries is dropped (the
-                # test of Numerical Recipes' jacobi); it is how the sweeps end at exact zeros
-                g = 100.0 * abs(apq)
-                if abs(app) + g == abs(app) and abs(aqq) + g == abs(aqq):
-                    s[p, q] = s[q, p] = 0.0
-                    continue
-                h = aqq - app
-                if abs(h) + g == abs(h):
-                    t = apq / h                      # tau huge: t = 1 / (2 tau)
-                else:
-                    tau = 0.5 * h / apq
-                    t = math.copysign(1.0, tau) / (abs(tau) + math.sqrt(1.0 + tau * tau))
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                sn = t * c
-                col_p, col_q = s[:, p].copy(), s[:, q].copy()
-                s[:, p] = c * col_p - sn * col_q
-                s[:, q] = sn * col_p + c * col_q
-                row_p, row_q = s[p, :].copy(), s[q, :].copy()
-                s[p, :] = c * row_p - sn * row_q
-                s[q, :] = sn * row_p + c * row_q
-                s[p, q] = s[q, p] = 0.0
-                vec_p, vec_q = v[:, p].copy(), v[:, q].copy()
-                v[:, p] = c * vec_p - sn * vec_q
-                v[:, q] = sn * vec_p + c * vec_q
+        for p, q in rounds:
+            apq, app, aqq = s[p, q], s[p, p], s[q, q]
+            # an element below the last bit of both diagonal entries is dropped (the test of
+            # Numerical Recipes' jacobi): it is how the sweeps end at exact zeros
+            g = 100.0 * np.abs(apq)
+            skip = ((np.abs(app) + g == np.abs(app)) & (np.abs(aqq) + g == np.abs(aqq))
+                    | (apq == 0.0))
+            h = aqq - app
+            tiny_angle = np.abs(h) + g == np.abs(h)     # tau huge: t = 1 / (2 tau)
+            safe_apq = np.where(skip, 1.0, apq)
+            safe_h = np.where(tiny_angle & ~skip, h, 1.0)
+            tau = 0.5 * np.where(tiny_angle, 1.0, h) / safe_apq
+            t = np.where(tiny_angle, apq / safe_h,
+                         np.copysign(1.0, tau) / (np.abs(tau) + np.sqrt(1.0 + tau * tau)))
+            t = np.where(skip, 0.0, t)
+            c = 1.0 / np.sqrt(1.0 + t * t)
+            sn = t * c
+            col_p, col_q = s[:, p], s[:, q]             # fancy indexing: copies
+            s[:, p] = c * col_p - sn * col_q
+            s[:, q] = sn * col_p + c * col_q
+            row_p, row_q = s[p, :], s[q, :]
+            s[p, :] = c[:, None] * row_p - sn[:, None] * row_q
+            s[q, :] = sn[:, None] * row_p + c[:, None] * row_q
+            s[p, q] = s[q, p] = 0.0
+            vec_p, vec_q = v[:, p], v[:, q]
+            v[:, p] = c * vec_p - sn * vec_q
+            v[:, q] = sn * vec_p + c * vec_q
     else:
         raise np.linalg.LinAlgError(f'symmetric_eigen: no convergence in {MAX_SWEEPS} sweeps')
     lam = np.diag(s).copy()

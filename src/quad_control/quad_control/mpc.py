@@ -15,7 +15,8 @@ every run, are the same to the last bit on every CPU.
 """
 from __future__ import annotations
 
-from typing import Sequence
+import functools
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -46,6 +47,60 @@ def prediction_matrices(a: np.ndarray, b: np.ndarray, n2: int, nu: int
     return p, h
 
 
+class _Key(NamedTuple):
+    """What the gains depend on, as bytes (so -0.0 and 0.0 weights stay apart)."""
+    a: bytes
+    a_shape: tuple[int, ...]
+    b0: bytes
+    b0_shape: tuple[int, ...]
+    q: bytes
+    q_shape: tuple[int, ...]
+    r: bytes
+    n2: int
+    nu: int
+
+
+class _Synthesis(NamedTuple):
+    p: np.ndarray
+    h0: np.ndarray
+    qbar: np.ndarray
+    rbar: np.ndarray
+    g: np.ndarray
+    f: np.ndarray
+    lam: tuple[float, ...]
+    rows: tuple[tuple[tuple[float, ...], ...], ...]
+
+
+@functools.lru_cache(maxsize=64)
+def _synthesis(key: _Key) -> _Synthesis:
+    """The matrices and the factored closed form of one MPC, made once per process for each
+    distinct model, weights and horizons (a sweep's cases and a run-time weight change that
+    comes back reuse them; the arrays are read-only, so sharing them is safe)."""
+    a = np.frombuffer(key.a).reshape(key.a_shape)
+    b0 = np.frombuffer(key.b0).reshape(key.b0_shape)
+    q_mat = np.frombuffer(key.q).reshape(key.q_shape)
+    r_vec = np.frombuffer(key.r)
+    n, m = key.b0_shape
+    n2, nu = key.n2, key.nu
+    p, h0 = prediction_matrices(a, b0, n2, nu)
+    qbar = np.kron(np.eye(n2), q_mat)
+    rbar = np.diag(np.tile(r_vec, nu))
+    h0_q = matmul(h0.T, qbar)
+    g = matmul(h0_q, h0)                                     # H0' Qbar H0
+    f = matmul(h0_q, p)                                      # H0' Qbar P
+    # Factor once: R^-1/2 G R^-1/2 = V diag(lam) V^T
+    r_isqrt = np.diag(1.0 / np.sqrt(np.diag(rbar)))
+    lam, v = symmetric_eigen(matmul(matmul(r_isqrt, g), r_isqrt))
+    left = matmul(r_isqrt, v)                                # (nu m) x (nu m)
+    right = matmul(matmul(v.T, r_isqrt), f)                  # (nu m) x n
+    # first move, row j of input: u0_j = -b sum_i left[j, i] (right[i] . x) / (b^2 lam_i + 1)
+    rows = tuple(tuple(tuple(float(left[j, i] * right[i, k]) for k in range(n))
+                       for i in range(nu * m)) for j in range(m))
+    for arr in (p, h0, qbar, rbar, g, f):
+        arr.setflags(write=False)
+    return _Synthesis(p, h0, qbar, rbar, g, f, tuple(float(x) for x in lam), rows)
+
+
 class LinearMPC:
     """Unconstrained MPC for ``x+ = A x + b B0 u`` with scalar input gain ``b`` (may vary)."""
 
@@ -63,21 +118,12 @@ class LinearMPC:
             r_vec = np.full(m, r_vec[0])
         if np.any(r_vec <= 0):
             raise ValueError('input weights must be positive')
-        self.p, self.h0 = prediction_matrices(self.a, self.b0, n2, nu)
-        self.qbar = np.kron(np.eye(n2), q_mat)
-        self.rbar = np.diag(np.tile(r_vec, nu))
-        h0_q = matmul(self.h0.T, self.qbar)
-        self.g = matmul(h0_q, self.h0)                       # H0' Qbar H0
-        self.f = matmul(h0_q, self.p)                        # H0' Qbar P
-        # Factor once: R^-1/2 G R^-1/2 = V diag(lam) V^T
-        r_isqrt = np.diag(1.0 / np.sqrt(np.diag(self.rbar)))
-        lam, v = symmetric_eigen(matmul(matmul(r_isqrt, self.g), r_isqrt))
-        left = matmul(r_isqrt, v)                            # (nu m) x (nu m)
-        right = matmul(matmul(v.T, r_isqrt), self.f)         # (nu m) x n
-        self._lam = tuple(float(x) for x in lam)
-        # first move, row j of input: u0_j = -b sum_i left[j, i] (right[i] . x) / (b^2 lam_i + 1)
-        self._rows = [tuple(tuple(float(left[j, i] * right[i, k]) for k in range(n))
-                            for i in range(nu * m)) for j in range(m)]
+        syn = _synthesis(_Key(self.a.tobytes(), self.a.shape, self.b0.tobytes(),
+                              self.b0.shape, q_mat.tobytes(), q_mat.shape, r_vec.tobytes(),
+                              n2, nu))
+        self.p, self.h0, self.qbar, self.rbar, self.g, self.f = (
+            syn.p, syn.h0, syn.qbar, syn.rbar, syn.g, syn.f)
+        self._lam, self._rows = syn.lam, syn.rows
         # (lam_i, c_i0, ..., c_i(n-1)) of the first input, for the unrolled hot path
         self._terms = tuple((lam, *row) for lam, row in zip(self._lam, self._rows[0]))
         # the same with the divisor of b = 1 (the attitude MPCs): b^2 lam + 1 as computed per

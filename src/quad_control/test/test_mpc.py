@@ -201,3 +201,20 @@ def test_the_unrolled_first_move_is_the_generic_loop_bit_for_bit(states):
         for b in (1.0, float(rng.uniform(0.2, 20.0)), 0.0, -0.0):
             got, want = mpc.first_move(x, b), _generic_first_move(mpc, x, b)
             assert np.float64(got).tobytes() == np.float64(want).tobytes(), (x, b)
+
+
+def test_a_second_mpc_with_the_same_model_reuses_the_synthesis_read_only():
+    """The factored closed form is made once per distinct model, weights and horizons
+    (mpc._synthesis): a second instance has the very same gains, other weights get their own,
+    and the shared matrices cannot be written through one instance."""
+    from quad_control.mpc import _synthesis
+    a, b = integral_error_model(DT)
+    first = LinearMPC(a, b, (25.0, 1.0, 2.0), [0.05], 10, 10)
+    hits = _synthesis.cache_info().hits
+    second = LinearMPC(a, b, (25.0, 1.0, 2.0), [0.05], 10, 10)
+    assert _synthesis.cache_info().hits == hits + 1
+    assert second._terms == first._terms and second.g is first.g
+    other = LinearMPC(a, b, (25.0, 1.0, 2.5), [0.05], 10, 10)
+    assert other._terms != first._terms
+    with pytest.raises(ValueError, match='read-only'):
+        second.g[0, 0] = 1.0

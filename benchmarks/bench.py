@@ -639,7 +639,8 @@ def markdown(doc: dict) -> str:
             f'{mode} {v}' for mode, v in ident.items()) + '.')
     if doc.get('anchor'):
         lines.append('Anchor metrics (rmse_3d_after_5s, max_error_wind, control_effort) equal '
-                     'to tests/test_anchor_and_presets.py: ' + ', '.join(
+                     'to quad_analysis/anchor.py (the pre-restructure modes build their gains '
+                     'with BLAS and are not held to it): ' + ', '.join(
                          f"{mode} {'yes' if v else 'NO'}" for mode, v in doc['anchor'].items())
                      + '.')
     lines += ['', '| target | measured | met |', '|---|---|---|']
@@ -861,8 +862,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     doc['identical'] = {m: s['record_identical_to_no_ros'] for m, s in doc['modes'].items()
                         if 'record_identical_to_no_ros' in s}
     if args.duration is None:
+        # the pre-restructure code builds its gains with BLAS: its last digits are the
+        # kernel's (quad_analysis.anchor), so only this code's modes are held to the anchor
         doc['anchor'] = {m: all(s['metrics'].get(k) == v for k, v in ANCHOR.items())
-                         for m, s in doc['modes'].items() if s.get('metrics')}
+                         for m, s in doc['modes'].items()
+                         if s.get('metrics') and not m.startswith('old-')}
     doc['targets'] = targets(doc)
     print_summary(doc, log)
     args.out.mkdir(parents=True, exist_ok=True)

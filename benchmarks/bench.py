@@ -356,6 +356,26 @@ def floor_ratios(results: dict[str, list[dict]], mode: str) -> dict | None:
     return out
 
 
+# --- the no-ROS loop against the pre-restructure loop, in pairs -----------------------------
+def no_ros_pairs(runner: Runner, args: argparse.Namespace) -> dict:
+    """``--no-ros-pairs`` back-to-back pairs of a pre-restructure and a current no-ROS worker
+    (which one goes first alternates): the rounds put minutes of graph runs between the two
+    no-ROS modes, and a shared machine drifts over minutes, so the "no slower" target is read
+    from the per-pair ratios (each worker reports its fastest of NO_ROS_LOOPS loops)."""
+    cfg = {'solver': 'closed_form', 'duration': args.duration, 'loops': NO_ROS_LOOPS}
+    pairs = []
+    for i in range(args.no_ros_pairs):
+        order = ('old', 'new') if i % 2 == 0 else ('new', 'old')
+        walls = {code: runner.run('noros', cfg, code, f'pair{i}-{code}').get('loop_wall')
+                 for code in order}
+        pairs.append({'first': order[0], 'old': walls['old'], 'new': walls['new']})
+        runner.log(f"  pair {i + 1}: new {walls['new'] or float('nan'):.3f} s, old "
+            f"{walls['old'] or float('nan'):.3f} s")
+    ratios = benchlib.paired_ratios([p['new'] for p in pairs], [p['old'] for p in pairs])
+    return {'pairs': pairs, 'ratio': ratios,
+            'new_faster': sum(1 for p in pairs if p['new'] and p['old'] and p['new'] < p['old'])}
+
+
 # --- memory case ----------------------------------------------------------------------------
 def memory_case(runner: Runner, args: argparse.Namespace, domains: dict[str, int]) -> dict:
     """Peak RSS per mode at two durations, and its growth per step (issue 17).
@@ -479,8 +499,12 @@ def targets(doc: dict) -> dict:
     old = (modes.get('old-no-ros') or {}).get('loop_wall')
     new = (modes.get('no-ros') or {}).get('loop_wall')
     if old and new:
-        out['no-ros loop not slower than before the restructure'] = {
+        out['no-ros loop not slower than before the restructure (round medians)'] = {
             'measured': new['median'] / old['median'], 'met': new['median'] <= old['median']}
+    paired = (doc.get('no_ros_pairs') or {}).get('ratio')
+    if paired:
+        out['no-ros loop not slower than before the restructure (median of paired ratios)'] = {
+            'measured': paired['median'], 'met': paired['median'] <= 1.0}
     tree = (modes.get('processes') or {}).get('tree_sum_mb')
     out[f'processes tree <= {TARGET_TREE_MB:g} MB (RSS sum)'] = {
         'measured': tree, 'met': bool(tree and tree <= TARGET_TREE_MB)}
@@ -637,6 +661,13 @@ def markdown(doc: dict) -> str:
     if ident:
         lines.append('Records bit for bit equal to the no-ROS loop of the same code: ' + ', '.join(
             f'{mode} {v}' for mode, v in ident.items()) + '.')
+    pairs = doc.get('no_ros_pairs')
+    if pairs and pairs.get('ratio'):
+        r = pairs['ratio']
+        lines.append(f"No-ROS loop against the pre-restructure loop in {len(pairs['pairs'])} "
+                     f"back-to-back worker pairs (`--no-ros-pairs`): time ratio median "
+                     f"{r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f}), the current loop "
+                     f"faster in {pairs['new_faster']} of them.")
     if doc.get('anchor'):
         lines.append('Anchor metrics (rmse_3d_after_5s, max_error_wind, control_effort) equal '
                      'to quad_analysis/anchor.py (the pre-restructure modes build their gains '
@@ -724,6 +755,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     ap.add_argument('--memory-repeats', type=int, default=3,
                     help='rounds of the memory case; the median is reported (default 3)')
     ap.add_argument('--no-mpc', action='store_true', help='skip the MPC solve times')
+    ap.add_argument('--no-ros-pairs', type=int, default=8, metavar='N',
+                    help='with --old: N back-to-back pairs of pre-restructure and current '
+                         'no-ROS workers for the "no slower" target (0: none)')
     ap.add_argument('--domain-id', type=int,
                     default=int(os.environ.get('QUAD_BENCH_DOMAIN',
                                                os.environ.get('QUAD_TEST_DOMAIN_BASE', '85'))),
@@ -845,6 +879,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if r.get('solve_us'):
                     log(f"  {s}: p50 {r['solve_us']['p50']:.2f} us, p99 "
                         f"{r['solve_us']['p99']:.2f} us ({r['solve_us']['count']} calls)")
+        if args.old is not None and args.no_ros_pairs:
+            log(f'no-ROS loop against the pre-restructure loop, {args.no_ros_pairs} pairs:')
+            doc['no_ros_pairs'] = no_ros_pairs(runner, args)
         if args.memory_durations:
             log(f'memory case ({args.memory_durations[0]:g} s and '
                 f'{args.memory_durations[1]:g} s):')

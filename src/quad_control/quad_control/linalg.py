@@ -3,14 +3,16 @@
 numpy's ``@``, ``linalg.solve`` and ``linalg.eigh`` call OpenBLAS/LAPACK, which picks its
 kernels for the CPU it runs on (Haswell, SkylakeX, Zen, ...).  The kernels sum in different
 orders and some fuse multiply-adds, so the same gains came out different in their last bits
-on an Intel (AVX-512) and an AMD machine, and the seed-1 anchor with them (measured: five
-OPENBLAS_CORETYPE values gave four different anchors).  A reproducible simulation cannot let
+on an Intel (AVX-512) and an AMD machine, and the seed-1 anchor with them (measured: the
+Haswell, Sandybridge, Nehalem and Prescott kernels forced through OPENBLAS_CORETYPE on one
+machine gave four different anchors).  A reproducible simulation cannot let
 the kernel choose its numbers, so the gains are built here from elementwise numpy operations
 only, in a fixed order: each element of each result is the same sequence of IEEE-754
 operations on every machine.
 
-Sizes are the MPC horizons (10 in the paper, at most 200), so speed matters little: these run
-once per controller construction, never per step.
+Sizes are the MPC horizons (10 in the paper, at most 200).  These run once per distinct
+controller and process (``quad_control.mpc`` caches the result), never per step: 6.4 ms for
+one MPC at the paper's horizons, 1.7 s at 200 (LAPACK: 0.5 ms and 0.17 s).
 """
 from __future__ import annotations
 
@@ -27,8 +29,10 @@ def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a @ b`` as a sum of outer products taken in index order (no BLAS)."""
     a = np.asarray(a, float)
     b = np.asarray(b, float)
-    a2 = a.reshape(a.shape[0], -1) if a.ndim == 2 else a.reshape(1, -1)
-    b2 = b.reshape(b.shape[0], -1) if b.ndim >= 1 else b.reshape(1, 1)
+    if a.ndim not in (1, 2) or b.ndim not in (1, 2):
+        raise ValueError(f'matmul: vectors and matrices only, not {a.shape} and {b.shape}')
+    a2 = a.reshape(1, -1) if a.ndim == 1 else a
+    b2 = b.reshape(-1, 1) if b.ndim == 1 else b
     if a2.shape[1] != b2.shape[0]:
         raise ValueError(f'matmul: shapes {a.shape} and {b.shape} do not align')
     out = np.zeros((a2.shape[0], b2.shape[1]))

@@ -68,6 +68,17 @@ def test_solve_agrees_with_lapack_and_refuses_a_singular_matrix():
         linalg.solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.array([1.0, 0.0]))
 
 
+@pytest.mark.parametrize('n', [1, 2, 3, 4, 7, 10])
+def test_round_robin_rounds_cover_every_pair_once_and_are_disjoint(n):
+    rounds = linalg.round_robin_pairs(n)
+    pairs = [(int(p), int(q)) for ps, qs in rounds for p, q in zip(ps, qs)]
+    assert sorted(pairs) == [(p, q) for p in range(n) for q in range(p + 1, n)]
+    for ps, qs in rounds:
+        assert len({*ps.tolist(), *qs.tolist()}) == 2 * len(ps)
+    expected_rounds = 0 if n == 1 else (n - 1 if n % 2 == 0 else n)
+    assert len(rounds) == expected_rounds
+
+
 @pytest.mark.parametrize('n', [1, 2, 5, 20, 60])
 def test_symmetric_eigen_decomposes_random_matrices(n):
     """A V = V diag(lam), V^T V = I and LAPACK's eigenvalues, each within a small multiple of

@@ -370,7 +370,7 @@ def no_ros_pairs(runner: Runner, args: argparse.Namespace) -> dict:
                  for code in order}
         pairs.append({'first': order[0], 'old': walls['old'], 'new': walls['new']})
         runner.log(f"  pair {i + 1}: new {walls['new'] or float('nan'):.3f} s, old "
-            f"{walls['old'] or float('nan'):.3f} s")
+                   f"{walls['old'] or float('nan'):.3f} s")
     ratios = benchlib.paired_ratios([p['new'] for p in pairs], [p['old'] for p in pairs])
     return {'pairs': pairs, 'ratio': ratios,
             'new_faster': sum(1 for p in pairs if p['new'] and p['old'] and p['new'] < p['old'])}

@@ -114,8 +114,8 @@ def symmetric_eigen(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             break
         for p, q in rounds:
             apq, app, aqq = s[p, q], s[p, p], s[q, q]
-            # an element below the last bit of both diagonal entries is dropped (the test of
-            # Numerical Recipes' jacobi): it is how the sweeps end at exact zeros
+            # an element below the last bit of both diagonal entries is dropped, not rotated
+            # (the test of Numerical Recipes' jacobi): a rotation would only add rounding
             g = 100.0 * np.abs(apq)
             skip = ((np.abs(app) + g == np.abs(app)) & (np.abs(aqq) + g == np.abs(aqq))
                     | (apq == 0.0))

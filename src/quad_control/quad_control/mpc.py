@@ -39,11 +39,12 @@ def prediction_matrices(a: np.ndarray, b: np.ndarray, n2: int, nu: int
     for _ in range(n2):
         powers.append(matmul(a, powers[-1]))
     p = np.vstack(powers[1:])
+    powers_b = [matmul(power, b) for power in powers[:n2]]     # A^i B, i = 0..N2-1
     h = np.zeros((n2 * n, nu * m))
     for j in range(1, n2 + 1):          # predicted step k + j
         for i in range(j):              # input u(k + i) acts through A^(j-1-i) B
             col = min(i, nu - 1)
-            h[(j - 1) * n:j * n, col * m:(col + 1) * m] += matmul(powers[j - 1 - i], b)
+            h[(j - 1) * n:j * n, col * m:(col + 1) * m] += powers_b[j - 1 - i]
     return p, h
 
 

@@ -20,7 +20,8 @@ from quad_control.equations import double_integrator_model, integral_error_model
 from quad_control.mpc import LinearMPC
 
 EPS = np.finfo(float).eps
-#: kernels every x86-64 CPU can run (SSE3, SSE4.2, AVX); the default is the CPU's own
+#: kernels any x86-64 CPU of the last decade runs (SSE3, SSE4.2, AVX); the default is the
+#: CPU's own (a name OpenBLAS does not know: it says so and runs its own kernel)
 KERNELS = ('Prescott', 'Nehalem', 'Sandybridge')
 #: numpy's dispatched SIMD levels above its x86-64-v2 baseline (numpy 2.4 names)
 NO_SIMD = 'X86_V3 X86_V4 AVX512_ICL AVX512_SPR'

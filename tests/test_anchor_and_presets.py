@@ -4,8 +4,8 @@ The anchor: the no-ROS loop on the paper scenario with seed 1 gives exactly the 
 change since the paper reproduction has kept (README; a change that moves them must say why
 in its commit).  The graph modes equal the no-ROS loop bit for bit (tests/test_graph.py), so
 this pins all three.  The values are the same whichever OpenBLAS kernel or numpy SIMD level
-runs (the controllers' gains avoid BLAS: quad_control.linalg); the test below forces four
-kernels to show it.
+runs (the controllers' gains avoid BLAS: quad_control.linalg); a test below forces two
+kernels and numpy's baseline SIMD to show it.
 """
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ from quad_analysis.metrics import compute_metrics
 from quad_bringup import loop, scenario
 params = scenario.load([scenario.scenario_path('paper')])
 m = compute_metrics(loop.run(params), scenario.flat(params))
-print(json.dumps([m['rmse_3d_after_5s'], m['max_error_wind'], m['control_effort']]))
+print(json.dumps({k: m[k] for k in ('rmse_3d_after_5s', 'max_error_wind', 'control_effort')}))
 """
 
 
@@ -61,8 +61,7 @@ def test_the_anchor_holds_under_another_blas_kernel_or_simd_level(env):
     res = subprocess.run([sys.executable, '-c', ANCHOR_SCRIPT], env={**os.environ, **env},
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout) == [ANCHOR[k] for k in ('rmse_3d_after_5s', 'max_error_wind',
-                                                          'control_effort')], env
+    assert json.loads(res.stdout) == ANCHOR, env
 
 
 def test_drag_preset_loads():

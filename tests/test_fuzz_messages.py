@@ -146,8 +146,25 @@ def test_parse_array_returns_valid_values_or_raises_message_error(case, dt):
     _check_step(k)
     assert len(values) == layout.size - 1
     assert _all_finite(values)
-    # only a message with exactly the layout's labels and length may pass
-    assert list(labels) == list(layout.fields) and len(data) == layout.size
+    # only a message with exactly the layout's labels (or none: read by position, as a
+    # plain Float64MultiArray(data=...) comes) and length may pass
+    assert list(labels) in (list(layout.fields), []) and len(data) == layout.size
+
+
+@SETTINGS
+@given(st.sampled_from(layouts.ALL), time_steps, st.integers(0, 10**6), st.data())
+def test_a_plain_array_without_layout_is_read_by_position(layout, dt, k, data):
+    """What plain rclpy sends (``Float64MultiArray(data=[...])``, no ``layout.dim``): the
+    values in the documented field order; a wrong length or a non-finite value is still
+    refused."""
+    values = data.draw(st.lists(finite, min_size=layout.size - 1, max_size=layout.size - 1))
+    plain = Float64MultiArray(data=[k * dt, *values])
+    step, parsed = parse_array(layout, plain, dt)
+    assert step == k and parsed == tuple(values)
+    with pytest.raises(MessageError, match='values'):
+        parse_array(layout, Float64MultiArray(data=[k * dt, *values, 0.0]), dt)
+    with pytest.raises(MessageError, match='not finite'):
+        parse_array(layout, Float64MultiArray(data=[k * dt, *values[:-1], math.nan]), dt)
 
 
 @SETTINGS

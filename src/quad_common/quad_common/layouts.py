@@ -8,6 +8,8 @@ nodes build messages from these layouts, the analysis decodes them, the tests ch
 whose size and stride are the number of values, labelled with the field names joined by
 ``LABEL_SEPARATOR`` ("t,x,y,z,...").  Readers also accept the form of earlier bags, one
 dimension per field (label = the field, size = stride = 1): ``field_names`` reads both.
+An empty ``layout`` (what a plain ``Float64MultiArray(data=[...])`` carries) is read by
+position in the documented field order; its length and values are still checked.
 """
 from __future__ import annotations
 
@@ -23,7 +25,8 @@ LABEL_SEPARATOR = ','
 
 def field_names(labels: Sequence[str]) -> tuple[str, ...]:
     """The field names an array's ``layout.dim`` labels carry: split the label of a single
-    dimension on ``LABEL_SEPARATOR``; several dimensions (earlier bags) are one field each."""
+    dimension on ``LABEL_SEPARATOR``; several dimensions (earlier bags) are one field each;
+    no dimension at all (a plain message) gives ``()``, read by position."""
     if len(labels) == 1:
         return tuple(labels[0].split(LABEL_SEPARATOR)) if labels[0] else ('',)
     return tuple(labels)
@@ -57,8 +60,12 @@ class Layout:
         return self.fields.index(field)
 
     def check(self, labels: Sequence[str], data: Sequence[float]) -> tuple[float, ...]:
-        """Validate labels and values; return the data as a tuple of floats or raise."""
-        if field_names(labels) != self.fields:
+        """Validate labels and values; return the data as a tuple of floats or raise.
+
+        Empty labels (no ``layout.dim``) mean "by position": only the length and the values
+        are checked then."""
+        names = field_names(labels)
+        if names and names != self.fields:
             raise MessageError(f'layout {list(labels)} is not the {self.name} layout '
                                f'{list(self.fields)}')
         if len(data) != self.size:

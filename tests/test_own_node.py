@@ -1,24 +1,24 @@
-"""A user's own node in the graph (issue 12): the example PD attitude controller of examples/,
-plain rclpy with default QoS, flies the paper scenario in place of the attitude controller;
-and a timer-driven controller flies the free-running plant (sync: free)."""
+"""A user's own node in the graph: the README's commands with the examples of examples/ (plain
+rclpy, default QoS) in place of the attitude controller, the position controller or the
+reference; a timer-driven controller flies the free-running plant (sync: free); gains set
+at run time."""
 from __future__ import annotations
 
+import json
 import math
-import os
-import subprocess
-import sys
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from quad_analysis.metrics import compute_metrics
+import launching
 from quad_bringup import inprocess, scenario
-from quad_common import graph
+from quad_common import graph, topics
+from quad_recording.bag_reader import check_complete, read_bag
 from quad_ros.node_main import spin_until
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLE = ROOT / 'examples' / 'pd_attitude_controller.py'
 
 pytestmark = pytest.mark.ros
 
@@ -51,38 +51,80 @@ def _close(ctx, nodes, ex):
     rclpy.shutdown(context=ctx)
 
 
+#: The README's "Your own node in the graph": the replaced node, the example that replaces
+#: it, and the bound on its RMSE over [5, 40] s of the paper scenario (m).  The attitude PD
+#: has no wind compensation (the paper's FL + ESO-MPC: 0.031 m); the position PD neither
+#: integrates nor observes the wind, so the mean wind pushes it off by a few decimetres; the
+#: helix example is the project's own reference computed from the /clock time, so the run
+#: is the anchor's to rounding (its stamps give t as sec + nsec 1e-9, not k dt).
+OWN_NODES = {
+    'attitude_controller': ('pd_attitude_controller.py', 0.2),
+    'position_controller': ('pd_position_controller.py', 0.5),
+    'reference': ('helix_reference.py', None),
+}
+
+
+def _readme_own_node_commands() -> tuple[list[str], list[str]]:
+    """The two commands of the README's "Your own node in the graph", as written there."""
+    text = (ROOT / 'README.md').read_text()
+    section = text[text.index('## Your own node in the graph'):]
+    launch_cmd = re.search(r'\n(\.venv/bin/python ros2_ws/launch\.py --without '
+                           r'attitude_controller --out out/own)\n', section).group(1)
+    node_cmd = re.search(r'`ROS_DOMAIN_ID=<printed> (\.venv/bin/python '
+                         r'examples/pd_attitude_controller\.py --ros-args -r\s+__ns:=/quad)`',
+                         section).group(1)
+    return launch_cmd.split(), ' '.join(node_cmd.split()).split()
+
+
 @pytest.mark.slow
-def test_the_example_attitude_controller_flies_the_paper_scenario(tmp_path, domain_id):
-    """The graph without its attitude controller, the example in a process of its own: the
-    run reaches its last step, every topic of the lockstep holds steps 0..N once, and the
-    PD loop tracks the helix (RMSE over [5, 40] s below 0.2 m; the paper's FL + ESO-MPC gets
-    0.031 m, a plain PD without the observers has no wind compensation in attitude)."""
-    names = [n for n in graph.GRAPH_NODES if n != 'attitude_controller']
-    params, ctx, nodes, ex = _graph(tmp_path, domain_id, names, {},
-                                    'wind,reference,position_controller')
-    dt = params['plant']['time_step']
-    last = int(round(params['plant']['duration'] / dt))
-    collector = inprocess.Collector(last, dt, without=['attitude_controller'], context=ctx)
-    nodes.append(collector)
-    ex.add_node(collector)
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
-    proc = subprocess.Popen([sys.executable, str(EXAMPLE), '--ros-args', '-r', '__ns:=/quad'],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+@pytest.mark.parametrize('replaced', list(OWN_NODES))
+def test_the_readme_commands_fly_your_own_node_with_the_launchers_recorder(tmp_path, replaced):
+    """The README's two commands, run as written (in a scratch folder that has the repository's
+    .venv, ros2_ws and examples), with the launcher's own recorder: the launcher prints the
+    domain, the example joins it, the run completes (exit 0), the bag holds every step of the
+    topics the lockstep reads once, the observer topic the example does not publish is listed
+    as absent in metrics.json, and the example flies the helix within its bound.  The same
+    for the position controller and the reference replaced by their examples."""
+    from quad_analysis.anchor import PAPER_SEED_1
+
+    launch_cmd, node_cmd = _readme_own_node_commands()
+    example, bound = OWN_NODES[replaced]
+    launch_cmd[launch_cmd.index('attitude_controller')] = replaced
+    node_cmd[node_cmd.index('examples/pd_attitude_controller.py')] = f'examples/{example}'
+    work = tmp_path / 'work'
+    work.mkdir()
+    for name in ('.venv', 'ros2_ws', 'examples'):
+        (work / name).symlink_to(ROOT / name)
+    children = launching.Children()
+    log = tmp_path / 'launch.log'
     try:
-        plant = nodes[0]
-        ok = spin_until(ex, lambda: collector.complete or plant.failure is not None,
-                                  240.0)
+        proc = children.start(launch_cmd, cwd=work, log=log)
+        launching.wait_for(lambda: 'ROS_DOMAIN_ID=' in log.read_text(), 60,
+                           'the launcher to print the domain')
+        domain = re.search(r'ROS_DOMAIN_ID=(\d+)', log.read_text()).group(1)
+        node = children.start(node_cmd, cwd=work, log=tmp_path / 'node.log',
+                              ROS_DOMAIN_ID=domain)
+        proc.wait(timeout=300)
     finally:
-        proc.kill()
-        out = proc.communicate(timeout=10)[0]
-        _close(ctx, nodes, ex)
-    assert ok, f'stalled at step {collector.steps_done()}\n{out[-2000:]}'
-    assert plant.failure is None, plant.failure
-    report = collector.report()
-    assert report.complete, report.reason()
-    metrics = compute_metrics(collector.record(), scenario.flat(params))
-    assert metrics['steps'] == last
-    assert metrics['rmse_3d_after_5s'] < 0.2, metrics['rmse_3d_after_5s']
+        children.close()
+    out = work / 'out' / 'own'
+    assert proc.returncode == 0, log.read_text()[-3000:] + (tmp_path / 'node.log').read_text()
+    assert node.returncode is not None
+    metrics = json.loads((out / 'metrics.json').read_text())
+    optional = {topics.resolved(t) for t in graph.optional_topics()}
+    absent = {topics.resolved(t) for t in graph.node(replaced).outputs} & optional
+    assert set(metrics['absent_topics']) == absent
+    assert metrics['steps'] == 4000 and not metrics.get('partial')
+    rec = read_bag(out / 'bag')
+    check_complete(rec)
+    for topic in topics.STEP_TOPICS:
+        n = 0 if topics.resolved(topic) in absent else 4001
+        assert len(rec.data[topic.key]) == n, topic.name
+    rmse = metrics['rmse_3d_after_5s']
+    if bound is None:
+        assert abs(rmse - PAPER_SEED_1['rmse_3d_after_5s']) < 1e-9, rmse
+    else:
+        assert rmse < bound, rmse
 
 
 def test_a_timer_driven_controller_hovers_the_free_running_plant(tmp_path, domain_id):

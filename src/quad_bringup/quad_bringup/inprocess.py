@@ -19,35 +19,32 @@ from std_msgs.msg import Int64, String
 from quad_common import graph, topics
 from quad_common.layouts import MessageError
 from quad_common.records import RecordBuilder, RunRecord
-from quad_common.steps import Completeness, StepSequence, completeness
+from quad_common.steps import Completeness, StepSequence, completeness, waited
 from quad_ros import codecs
 from quad_ros.lockstep import message_class
 from quad_ros.qos import ACK_EVERY, announcement_qos
 from quad_ros.sinks import LateSubscriptions
 
 
-def expected_topics(without: Sequence[str] = ()) -> tuple[topics.Topic, ...]:
-    """The step topics a run with the lockstep nodes ``without`` replaced must hold: all but
-    the replaced nodes' outputs that no lockstep node reads (e.g. a user's attitude
-    controller need not publish the attitude observer's states)."""
-    gone = {t for n in without for t in graph.node(n).all_outputs
-            if t not in graph.required_topics()}
-    return tuple(t for t in topics.STEP_TOPICS if t not in gone)
-
-
 class Collector(Node):
-    """Collects every step topic into a record; ``complete`` once all reach ``last_step``."""
+    """Collects every step topic into a record; ``complete`` once all reach ``last_step``.
 
-    def __init__(self, last_step: int, dt: float, without: Sequence[str] = (),
-                 **kwargs: Any) -> None:
+    An optional topic (``graph.optional_topics``, e.g. the observers' states, which a user's
+    replacement controller need not publish) holds the acknowledgement and the end once it
+    has delivered a step and while its publisher is there; one never published is absent
+    (``steps.completeness``), not a gap."""
+
+    def __init__(self, last_step: int, dt: float, **kwargs: Any) -> None:
         kwargs.setdefault('namespace', topics.NAMESPACE)
         super().__init__(graph.COLLECTOR_NAME, **kwargs)
         self.last_step = last_step
         self.dt = dt
         # stamps k dt, counted rather than stored while a topic's steps are 0, 1, 2, ...
         self.builder = RecordBuilder(step=dt)
-        wanted = expected_topics(without)
+        wanted = topics.STEP_TOPICS
         self.sequences = {t.key: StepSequence(last_step=last_step) for t in wanted}
+        self._optional = {t.key for t in graph.optional_topics()}
+        self._names = {t.key: t.name for t in wanted}
         self._subs = LateSubscriptions(
             self, {t.name: (message_class(t.type), self._callback(t)) for t in wanted})
         self._required = [t.name for t in wanted if t in graph.required_topics()]
@@ -69,7 +66,7 @@ class Collector(Node):
 
     def _advanced(self) -> None:
         # as the recorder: a step never sent (a gap) does not hold the plant back
-        done = min(s.newest for s in self.sequences.values())
+        done = min(s.newest for s in waited(self.sequences, self._optional))
         if done >= self.acknowledged + ACK_EVERY or (done >= self.last_step
                                                       and done > self.acknowledged):
             self.acknowledged = done
@@ -91,22 +88,30 @@ class Collector(Node):
             self._advanced()
         return callback
 
+    def _live(self, key: str) -> bool:
+        return self._subs.publisher_count(self._names[key]) > 0
+
+    def waited(self) -> list[StepSequence]:
+        """The sequences the run's end waits for (``steps.waited``)."""
+        return waited(self.sequences, self._optional, self._live)
+
     def steps_done(self) -> int:
         """Steps every topic has delivered in sequence (the slowest topic's next step)."""
-        return min(s.next for s in self.sequences.values())
+        return min(s.next for s in self.waited())
 
     @property
     def complete(self) -> bool:
         """Every topic has delivered the last step (in sequence, or after a gap that
         ``report`` names)."""
-        return all(s.newest >= self.last_step for s in self.sequences.values())
+        return all(s.newest >= self.last_step for s in self.waited())
 
     @property
     def sim_time(self) -> float:
         return max(self.steps_done() - 1, 0) * self.dt
 
     def report(self, last_step: int | None = None) -> Completeness:
-        return completeness(self.sequences, self.last_step if last_step is None else last_step)
+        return completeness(self.sequences, self.last_step if last_step is None else last_step,
+                            self._optional)
 
     def record(self, meta: dict | None = None) -> RunRecord:
         """The record (call once, at the end: messages held after a gap join it here)."""

@@ -500,6 +500,8 @@ def save_record(rec: RunRecord, path: Path | BinaryIO) -> None:
                 with zf.open(name + '.npy', 'w', force_zip64=True) as member:
                     npy_format.write_array_header_1_0(
                         member, npy_format.header_data_from_array_1_0(array))
+                    if not array.size:    # an absent optional topic: (0, n) arrays
+                        continue
                     raw = memoryview(array).cast('B')
                     for i in range(0, len(raw), NPZ_PIECE):
                         member.write(raw[i:i + NPZ_PIECE])
@@ -605,7 +607,7 @@ def collector_done(collector: Any) -> bool:
     that will come has come (each topic is one in-order reliable stream), so the run is over
     and the verdict can name what is missing instead of waiting for it until the timeout."""
     last = collector.last_step
-    return all(s.next > last or last in s.ahead for s in collector.sequences.values())
+    return all(s.next > last or last in s.ahead for s in collector.waited())
 
 
 def _collector_record(collector: Any, failure: str | None) -> RunRecord:
@@ -1081,6 +1083,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             outputs.write('record.npz', lambda f: save_record(rec, f))
             metrics = compute_metrics(rec, scenario.flat(params))
             metrics.update(partial_fields(rec))
+            # optional topics (observer states) a replacement node did not publish
+            metrics['absent_topics'] = list(
+                (rec.meta.get('completeness') or {}).get('absent', []))
             outputs.write_metrics(metrics)
         except KeyboardInterrupt:
             progress.close()

@@ -181,6 +181,13 @@ def required_topics() -> set[Topic]:
     return {t for t in topics.ALL if subscribers_of(t) or publisher_of(t) is PLANT}
 
 
+def optional_topics() -> tuple[Topic, ...]:
+    """Step topics only sinks read (the observers' estimates): a node that replaces their
+    publisher need not publish them, and a run without them is complete (``steps``)."""
+    required = required_topics()
+    return tuple(t for t in topics.STEP_TOPICS if t not in required)
+
+
 def load_registries(spec: NodeSpec) -> None:
     """Import the modules that register ``spec``'s parameter groups."""
     for module in spec.registries:

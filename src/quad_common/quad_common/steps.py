@@ -16,13 +16,16 @@ a bag reader) that sees one topic's messages in arrival order therefore takes:
 
 ``completeness`` turns the sequences of all step topics into one verdict: every topic holds
 exactly the steps ``0..last`` once, or a one-line reason naming the topics and step ranges.
-No ROS import.
+An *optional* topic (one only sinks read: the observers' estimates) that was never published
+is *absent*, listed as such and not a gap: a user's replacement node need not publish it.
+Once published, a gap in it is an error like any other.  ``waited`` says which sequences a
+sink holds its acknowledgement and its end for.  No ROS import.
 """
 from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Iterator, Mapping
+from typing import Any, Callable, Iterable, Iterator, Mapping
 
 #: Most messages held ahead of a topic's sequence (beyond: counted ``out_of_sequence``).
 MAX_AHEAD = 1_000_000
@@ -135,6 +138,8 @@ class Completeness:
     missing: dict[str, str]           # topic -> step ranges not in the run's sequence
     conflicts: dict[str, str]         # topic -> steps with two different messages
     skipped: dict[str, dict[str, int]]
+    #: optional topics that no message was ever read from (not part of this run)
+    absent: tuple[str, ...] = ()
 
     @property
     def complete(self) -> bool:
@@ -151,17 +156,44 @@ class Completeness:
     def as_dict(self) -> dict:
         return {'complete': self.complete, 'last_step': self.last_step,
                 'missing': dict(self.missing), 'conflicts': dict(self.conflicts),
-                'skipped': {t: dict(c) for t, c in self.skipped.items() if c}}
+                'skipped': {t: dict(c) for t, c in self.skipped.items() if c},
+                'absent': list(self.absent)}
 
 
-def completeness(sequences: Mapping[str, StepSequence], last_step: int) -> Completeness:
-    """Check that every topic's accepted sequence is exactly ``0..last_step``."""
+def never_published(seq: StepSequence) -> bool:
+    """No message of the topic was ever seen (not even one that was then rejected)."""
+    return seq.newest < 0 and not seq.accepted and not sum(seq.skipped.values())
+
+
+def waited(sequences: Mapping[str, StepSequence], optional: Iterable[str] = (),
+           live: Callable[[str], bool] | None = None) -> list[StepSequence]:
+    """The sequences a sink acknowledges and ends on: every required topic, and each optional
+    one once it has delivered a step (and, given ``live``, while its publisher is there: an
+    optional topic that stops is a gap named at the end, not a run held up for ever)."""
+    optional = set(optional)
+    out = []
+    for name, seq in sequences.items():
+        if name in optional and (seq.newest < 0 or (live is not None and not live(name))):
+            continue
+        out.append(seq)
+    return out
+
+
+def completeness(sequences: Mapping[str, StepSequence], last_step: int,
+                 optional: Iterable[str] = ()) -> Completeness:
+    """Check that every topic's accepted sequence is exactly ``0..last_step``; an optional
+    topic never published is absent instead."""
     missing, conflicts = {}, {}
+    optional = set(optional)
+    absent = tuple(sorted(t for t in sequences
+                          if t in optional and never_published(sequences[t])))
     for topic, seq in sequences.items():
+        if topic in absent:
+            continue
         gone = seq.missing(last_step)
         if gone:
             missing[topic] = ranges(gone)
         if seq.conflicts:
             conflicts[topic] = ranges(seq.conflicts)
     return Completeness(last_step, missing, conflicts,
-                        {t: dict(s.skipped) for t, s in sequences.items()})
+                        {t: dict(s.skipped) for t, s in sequences.items()}, absent)

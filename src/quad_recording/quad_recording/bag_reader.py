@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping
 
-from quad_common import records, topics
+from quad_common import graph, records, topics
 from quad_common.layouts import MessageError
 from quad_common.steps import Completeness, StepSequence, completeness
 from quad_ros import codecs
@@ -324,7 +324,8 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
         last = max(s.next for s in sequences.values()) - 1
         warnings.append(f'no run parameters in the bag: assumed dt = {dt:g} s and the last '
                         f'step {last} seen')
-    report = completeness(sequences, last)
+    optional = {topics.resolved(t, ns) for t in graph.optional_topics()}
+    report = completeness(sequences, last, optional)
     for name, counts in report.skipped.items():
         if counts:
             what = ', '.join(f'{n} {reason}' for reason, n in sorted(counts.items()))

@@ -8,7 +8,7 @@ node of a user), as ``ros2 bag record`` adapts its QoS.  The recorder records wh
 carries, as rosbag2 does: every message, whatever its content; a message whose step time
 cannot be read is recorded at node time and counted.  No message content can crash it.
 
-Each message's bag timestamp is its simulated step time, read from the CDR bytes
+Each step message's step is read from its header stamp in the CDR bytes
 (``quad_ros.cdr.stamp_reader``).  For every step topic and /clock the recorder follows the
 run's own step sequence (``quad_common.steps``):
 
@@ -19,6 +19,14 @@ run's own step sequence (``quad_common.steps``):
   a recorder that falls behind (a stalled process) slows the run instead of losing messages;
 * it finishes (closes the bag; the executable exits 0) once every topic's sequence reaches
   ``stop_after`` (seconds, the run's last step time): stamps in the future do not count.
+* an optional topic (``graph.optional_topics``: only sinks read it) counts for both once it
+  has delivered a step and while its publisher is there; one never published is absent
+  (``steps.waited``), so a user's node that publishes only what the lockstep reads is enough.
+
+Bag timestamps are receive times on the simulated clock, as ``ros2 bag record
+--use-sim-time`` logs them: the newest step of the run's own /clock sequence when the message
+arrives (0 before the first), whatever the message's own stamp (a parameter event of a node on
+wall time keeps its header stamp, but is logged on the run's timeline).
 
 Parameters (``quad_recording.params.RECORDER``): ``bag_path``, ``storage`` ('mcap' or
 'sqlite3'), ``topics`` (comma-separated, '' = all), ``time_step``, ``metadata_json`` and
@@ -49,9 +57,9 @@ from std_msgs.msg import Int64, String
 
 from quad_common import exit_codes, graph, topics
 from quad_common.layouts import MessageError
-from quad_common.steps import StepSequence
+from quad_common.steps import StepSequence, waited
 from quad_ros.cdr import stamp_reader
-from quad_ros.codecs import step_of_time
+from quad_ros.codecs import step_ns, step_of_time
 from quad_ros.dds_profile import apply_localhost_profile
 from quad_ros.lockstep import message_class
 from quad_ros.node_main import StopFlag, make_executor, node_usage, parent_gone, wants_help
@@ -101,7 +109,8 @@ class RecorderNode(Node):
         self.sequences: dict[str, StepSequence] = {}
         self._names: dict[str, topics.Topic] = {}
         # /tf from the ground truth and the visualizer's topics (quad_recording.tf_frames)
-        self.frames = RecorderFrames(self, self.writer, self._selected)
+        self._sim_ns = 0    # receive time on the simulated clock: the run's newest /clock
+        self.frames = RecorderFrames(self, self.writer, self._selected, lambda: self._sim_ns)
         for topic in self._selected:
             name = self.resolve_topic_name(topic.name)
             self._names[name] = topic
@@ -111,6 +120,10 @@ class RecorderNode(Node):
         self.set_stop_after(self.params['stop_after'])
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
                           if t in graph.required_topics()}
+        self._optional = {self.resolve_topic_name(t.name) for t in graph.optional_topics()}
+        #: optional topics whose publisher has gone (their sequence no longer holds the run)
+        self._gone: set[str] = set()
+
         self._subs: dict[str, Any] = {}
         self.ready = False
         self.acknowledged = -1
@@ -149,7 +162,16 @@ class RecorderNode(Node):
                     matched = False
                 continue
             sub = self._subs[name]
-            if sub.get_publisher_count() < (1 if name in self._required else 0):
+            count = sub.get_publisher_count()
+            if name in self._optional:
+                # an optional topic whose publisher went away no longer holds the run back
+                if count < 1 and self.sequences[name].newest >= 0:
+                    if name not in self._gone:
+                        self._gone.add(name)
+                        self._advanced()
+                else:
+                    self._gone.discard(name)
+            if count < 1 and name in self._required:
                 matched = False
         if matched and not self.ready:
             self.ready = True
@@ -226,28 +248,31 @@ class RecorderNode(Node):
     def _make_callback(self, name: str, topic: topics.Topic) -> Callable[[bytes], None]:
         conn = self.writer.add_topic(name, topic.type)   # the connection added at start
         write = self.writer.write_connection
-        clock_now = self.get_clock().now
         stamp = stamp_reader(topic.type)
         seq = self.sequences.get(name)
+        is_clock = topic is topics.CLOCK
         dt = self.dt
         frames_source, on_ground_truth = self.frames.source, self.frames.on_ground_truth
 
         def callback(raw: bytes) -> None:
             try:
-                try:
-                    t_ns = stamp(raw)
-                    step = step_of_time(t_ns * 1e-9, dt) if seq is not None else None
-                except MessageError as err:
-                    t_ns, step = clock_now().nanoseconds, None
-                    n = self._bad.get(name, 0)
-                    self._bad[name] = n + 1
-                    if n == 0:
-                        self.get_logger().warning(f'{name}: {err}; recorded at node time')
+                step = None
+                if seq is not None:
+                    try:
+                        step = step_of_time(stamp(raw) * 1e-9, dt)
+                    except MessageError as err:
+                        n = self._bad.get(name, 0)
+                        self._bad[name] = n + 1
+                        if n == 0:
+                            self.get_logger().warning(f'{name}: {err}; recorded, not a step')
+                taken = seq is not None and step is not None and seq.offer(step, raw)
+                if is_clock and taken:      # the run's own /clock moves the timeline
+                    self._sim_ns = step_ns(step, dt)
+                t_ns = self._sim_ns
                 write(conn, t_ns, raw)
                 if name == frames_source:   # the /tf of this ground-truth message
                     on_ground_truth(raw, t_ns)
                 if seq is not None and step is not None:
-                    seq.offer(step, raw)
                     # the acknowledged step is the least newest over the topics, so it can
                     # move only when this topic is far enough ahead (or at the end)
                     newest, last = seq.newest, self._last_step
@@ -271,12 +296,15 @@ class RecorderNode(Node):
     def _advanced(self) -> None:
         # every topic has delivered up to ``done`` (in order, one publisher each): the plant
         # may run MAX_LEAD steps beyond it; a step never sent (a gap) does not hold it back
-        done = min(s.newest for s in self.sequences.values())
+        done = min(s.newest for s in self._waited())
         last = self._last_step
         if done >= self.acknowledged + ACK_EVERY or (last is not None and done >= last
                                                       and done > self.acknowledged):
             self.acknowledged = done
             self._progress_pub.publish(Int64(data=done))
+
+    def _waited(self) -> list[StepSequence]:
+        return waited(self.sequences, self._optional, lambda name: name not in self._gone)
 
     # ---- results -------------------------------------------------------------------------
     @property
@@ -289,7 +317,7 @@ class RecorderNode(Node):
         """True once ``stop_after`` > 0 and every step topic has delivered its last step (in
         sequence or after a gap, which the bag's completeness check then names)."""
         last = self._last_step
-        return last is not None and all(s.newest >= last for s in self.sequences.values())
+        return last is not None and all(s.newest >= last for s in self._waited())
 
     @property
     def closed(self) -> bool:

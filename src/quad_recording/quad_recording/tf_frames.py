@@ -3,7 +3,8 @@
 The recorder calls :class:`RecorderFrames` (its only hook, in ``recorder_node``):
 
 * ``/tf`` (``tf2_msgs/msg/TFMessage``): one transform per accepted ground-truth message,
-  ``world`` -> ``base_link`` at the true pose, stamped with its step time, so a bag opened in
+  ``world`` -> ``base_link`` at the true pose, stamped with its step time (logged, as every
+  message, at the recorder's receive time on the simulated clock), so a bag opened in
   Foxglove or played to RViz shows the vehicle move.  No tf2_msgs wheel exists for Jazzy on
   PyPI, so the bytes are encoded directly (``cdr.encode_transform``), and a test checks them
   against the rosbags type store's serializer (ROS 2 Jazzy definitions).  Written when the
@@ -81,22 +82,24 @@ class TfFrames:
     def _skip(self, reason: str) -> None:
         self.skipped[reason] = self.skipped.get(reason, 0) + 1
 
-    def on_ground_truth(self, raw: bytes, t_ns: int) -> bool:
-        """Write the transform of the serialized ground-truth odometry ``raw`` (bag time
-        ``t_ns``, its step time); one per step: a stamp not after the last one is skipped."""
-        if t_ns <= self._last_ns:
-            self._skip('not_after_last')
-            return False
+    def on_ground_truth(self, raw: bytes, log_ns: int) -> bool:
+        """Write the transform of the serialized ground-truth odometry ``raw``, stamped with
+        its header stamp and logged at ``log_ns`` (the recorder's receive time); one per step:
+        a stamp not after the last one is skipped."""
         try:
-            _stamp, _frame, _child, row = cdr.decode_odometry(raw)
+            (sec, nsec), _frame, _child, row = cdr.decode_odometry(raw)
         except (MessageError, ValueError, struct.error):
             self._skip('malformed')
+            return False
+        t_ns = sec * _ONE_BILLION + nsec
+        if t_ns <= self._last_ns:
+            self._skip('not_after_last')
             return False
         if not all(math.isfinite(v) for v in row[:7]):
             self._skip('not_finite')
             return False
         try:
-            self.writer.write_connection(self.connection, t_ns, tf_bytes(row, t_ns))
+            self.writer.write_connection(self.connection, log_ns, tf_bytes(row, t_ns))
         except BagError:
             return False  # closed: a late message during shutdown
         self._last_ns = t_ns
@@ -126,11 +129,14 @@ def viz_stamp_reader(topic: topics.Topic) -> Callable[[bytes], int]:
 class RecorderFrames:
     """The recorder's issue-12 additions: /tf from the ground truth and the visualizer's
     topics.  ``source`` is the resolved ground-truth topic (None when not recorded): the
-    recorder calls ``on_ground_truth(raw, t_ns)`` for each message of it that it writes."""
+    recorder calls ``on_ground_truth(raw, log_ns)`` for each message of it that it writes.
+    ``clock_ns()`` is the recorder's receive time on the simulated clock (every bag time)."""
 
-    def __init__(self, node: Any, writer: BagWriter, selected: Sequence[topics.Topic]) -> None:
+    def __init__(self, node: Any, writer: BagWriter, selected: Sequence[topics.Topic],
+                 clock_ns: Callable[[], int] = lambda: 0) -> None:
         self.node = node
         self.writer = writer
+        self.clock_ns = clock_ns
         self.source: str | None = None
         self.tf: TfFrames | None = None
         if topics.GROUND_TRUTH in selected:
@@ -142,9 +148,9 @@ class RecorderFrames:
             for topic in topics.VIZ:
                 self._subscribe(topic)
 
-    def on_ground_truth(self, raw: bytes, t_ns: int) -> None:
+    def on_ground_truth(self, raw: bytes, log_ns: int) -> None:
         if self.tf is not None:
-            self.tf.on_ground_truth(raw, t_ns)
+            self.tf.on_ground_truth(raw, log_ns)
 
     def _subscribe(self, topic: topics.Topic) -> None:
         from quad_ros.lockstep import message_class
@@ -156,22 +162,20 @@ class RecorderFrames:
                                            'message package is not importable')
             return
         stamp = viz_stamp_reader(topic)
-        state: dict[str, Any] = {'conn': None, 'last_ns': 0}
-        writer = self.writer
+        state: dict[str, Any] = {'conn': None}
+        writer, clock_ns = self.writer, self.clock_ns
 
         def callback(raw: bytes) -> None:
             try:
-                t_ns = stamp(raw)
-            except (MessageError, struct.error):
+                stamp(raw)
+            except (MessageError, struct.error):   # recorded all the same, and counted
                 self.unstamped[name] = self.unstamped.get(name, 0) + 1
-                t_ns = state['last_ns']  # keep the bag in time order
             try:
                 if state['conn'] is None:  # the topic enters the bag with its first message
                     state['conn'] = writer.add_topic(name, topic.type, qos=offered_qos(topic))
-                writer.write_connection(state['conn'], t_ns, raw)
+                writer.write_connection(state['conn'], clock_ns(), raw)
             except BagError:
                 return  # closed: a late message during shutdown
-            state['last_ns'] = t_ns
 
         self._subs.append(self.node.create_subscription(
             msg_class, name, callback, visualization_qos(), raw=True))

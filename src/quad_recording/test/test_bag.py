@@ -3,6 +3,8 @@ can be bad giving a one-line BagError, and the run's own step sequence: messages
 part of the run are skipped and counted, an incomplete run is named."""
 from __future__ import annotations
 
+import functools
+
 import json
 import subprocess
 import sys
@@ -273,16 +275,24 @@ def test_invalid_custom_json_is_a_warning(tmp_path):
     assert any('not valid JSON' in x for x in rec.meta['warnings'])
 
 
+@functools.lru_cache(maxsize=None)
+def _serialized(k: int, name: str) -> bytes:
+    """The synthetic message ``name`` of step ``k``, serialized once: rclpy leaves CDR padding
+    bytes unset, so two serializations of one message may differ there, and a copy in a test
+    must be the same bytes, as a publisher's own repeat is."""
+    from rclpy.serialization import serialize_message
+    return serialize_message(make_messages(k)[name])
+
+
 def _bag_in_order(path, order, extra=()):
     """A bag with the synthetic steps written in ``order`` (then ``extra`` raw messages)."""
-    from rclpy.serialization import serialize_message
     w = BagWriter(path)
     for t in topics.ALL:
         w.add_topic(topics.resolved(t), t.type)
     for k in order:
-        for name, msg in make_messages(k).items():
+        for name in make_messages(k):
             top = topics.CLOCK if name == 'clock' else topics.BY_KEY[name]
-            w.write(topics.resolved(top), stamp_ns(k), serialize_message(msg))
+            w.write(topics.resolved(top), stamp_ns(k), _serialized(k, name))
     for name, t_ns, raw in extra:
         w.write(name, t_ns, raw)
     w.set_custom_data('quad_eso_mpc.parameters', json.dumps(
@@ -296,8 +306,8 @@ def test_stale_duplicate_and_late_copies_are_not_part_of_the_run(tmp_path):
     is stale, a step after the run's last is out of range; none changes the record."""
     from rclpy.serialization import serialize_message
     odo = topics.resolved(topics.ODOMETRY)
-    m0 = serialize_message(make_messages(0)['odometry'])
-    m49 = serialize_message(make_messages(STEPS - 1)['odometry'])
+    m0 = _serialized(0, 'odometry')
+    m49 = _serialized(STEPS - 1, 'odometry')
     far = make_messages(0)['odometry']
     far.header.stamp.sec = 10_000
     extra = [(odo, 0, m0), (odo, 1, m0), (odo, 2, m49), (odo, 3, serialize_message(far)),

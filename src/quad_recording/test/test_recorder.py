@@ -132,6 +132,17 @@ def test_in_process_records_every_message_exactly(ros_context, tmp_path):
     assert record.meta['run'] == {'wall_time': 1.5}
 
 
+def _assert_receive_times(times: dict, name: str, n: int, step_ns: int = 10_000_000) -> None:
+    """Bag times are receive times on the simulated clock (``ros2 bag record
+    --use-sim-time``): /clock is logged at its own time; every other message at the newest
+    /clock step the recorder had then, so its times are steps of the run, in order, between
+    0 and the last clock; which step depends on the arrival order across topics."""
+    assert times['/clock'] == [k * step_ns for k in range(n)]
+    got = times[name]
+    assert len(got) == n and got == sorted(got), got[:20]
+    assert all(t % step_ns == 0 and 0 <= t <= (n - 1) * step_ns for t in got), got[:20]
+
+
 def test_selected_topics_only(ros_context, tmp_path):
     ctx = ros_context
     bag = tmp_path / 'bag'
@@ -159,7 +170,7 @@ def test_selected_topics_only(ros_context, tmp_path):
         pub.destroy_node()
     counts, times, _ = _bag_counts(bag)
     assert _graph_counts(counts) == {'/uav/odometry': 200, '/uav/control': 200, '/clock': 200}
-    assert times['/uav/odometry'] == [k * 10_000_000 for k in range(200)]
+    _assert_receive_times(times, '/uav/odometry', 200)
 
 
 def test_late_recorder_gets_the_history(ros_context, tmp_path):
@@ -279,7 +290,7 @@ def test_process_closes_the_bag_on_signal(tmp_path, sig):
     assert proc.returncode == 0, out.decode(errors='replace')
     counts, times, custom = _bag_counts(bag)
     assert _graph_counts(counts) == {'/quad/odometry': n, '/quad/rotor_speeds': n, '/clock': n}
-    assert times['/quad/rotor_speeds'] == [k * 10_000_000 for k in range(n)]
+    _assert_receive_times(times, '/quad/rotor_speeds', n)
     assert json.loads(custom[RUN_KEY]) == {'scenario': 'signal'}
     assert b'closed' in out
 

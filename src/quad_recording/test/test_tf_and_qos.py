@@ -179,7 +179,9 @@ def test_recorder_writes_one_tf_per_ground_truth_step_and_the_visualizer_topics(
                                                                                domain_id):
     """The recorder (every topic) fed 50 ground-truth steps and a stale repeat, plus a stand-in
     visualizer: /tf holds one transform per step at the recorded pose, the visualizer's topics
-    enter the bag with their offered QoS, at their header stamps."""
+    enter the bag with their offered QoS.  No /clock is published here, so every message is
+    logged at simulated time 0 (receive time on the simulated clock), and the transforms keep
+    the ground truth's header stamps."""
 
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -240,15 +242,15 @@ def test_recorder_writes_one_tf_per_ground_truth_step_and_the_visualizer_topics(
         for conn, t_ns, raw in reader.messages():
             got.setdefault(conn.topic, []).append((t_ns, conn.msgtype, raw))
     tfs = got['/tf']
-    assert [t for t, _, _ in tfs] == [k * 10_000_000 for k in range(50)]
+    assert [t for t, _, _ in tfs] == [0] * 50
     ts = get_typestore(Stores.ROS2_JAZZY)
     for k, (t_ns, msgtype, raw) in enumerate(tfs):
         (tr,) = ts.deserialize_cdr(raw, msgtype).transforms
         v, q = tr.transform.translation, tr.transform.rotation
         assert (v.x, v.y, v.z, q.x, q.y, q.z, q.w) == step_values(k)['ground_truth'][:7]
-        assert tr.header.stamp.sec * 10**9 + tr.header.stamp.nanosec == t_ns
-    assert [t for t, _, _ in got['/quad/viz/path']] == [100_000_000]
-    assert [t for t, _, _ in got['/quad/viz/markers']] == [200_000_000]
+        assert tr.header.stamp.sec * 10**9 + tr.header.stamp.nanosec == k * 10_000_000
+    assert [t for t, _, _ in got['/quad/viz/path']] == [0]
+    assert [t for t, _, _ in got['/quad/viz/markers']] == [0]
     assert deserialize_message(got['/quad/viz/path'][0][2], Path).header.frame_id == 'world'
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     offered = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']

@@ -27,9 +27,14 @@ Encoder = Callable[[int, Any], bytes]
 Decoder = Callable[[bytes], tuple[int, Any]]
 
 
+def step_ns(k: int, dt: float) -> int:
+    """Nanoseconds of step ``k``, rounded from ``k dt`` (every stamp of the graph)."""
+    return int(round(k * dt * 1e9))
+
+
 def stamp_parts(k: int, dt: float) -> tuple[int, int]:
     """(sec, nanosec) of step ``k``: nanoseconds rounded from ``k dt``."""
-    ns = int(round(k * dt * 1e9))
+    ns = step_ns(k, dt)
     return ns // 1_000_000_000, ns % 1_000_000_000
 
 

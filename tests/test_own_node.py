@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 import launching
 from quad_bringup import inprocess, scenario
@@ -207,11 +208,12 @@ def test_gains_change_at_run_time_from_the_next_step_and_constants_stay(tmp_path
     plant = nodes[0]
     position = next(n for n in nodes if n.get_name() == 'position_controller')
     attitude = next(n for n in nodes if n.get_name() == 'attitude_controller')
-    client_node = rclpy.create_node('tuner', context=ctx)
+    client_node = rclpy.create_node('tuner', context=ctx)   # on wall time, as ros2 param is
     nodes.append(client_node)
     ex.add_node(client_node)
     try:
         assert spin_until(ex, lambda: plant.expected_step >= 150, 60.0)
+        client_node.declare_parameter('my_gain', 1.0)   # a /parameter_events on wall time
         results = []
         for name in ('position_controller', 'attitude_controller'):
             client = AsyncParameterClient(client_node, f'/quad/{name}')
@@ -238,3 +240,8 @@ def test_gains_change_at_run_time_from_the_next_step_and_constants_stay(tmp_path
     assert not np.array_equal(rec.data['control'], ref.data['control'])
     assert changed_at < 300
     assert rec.meta['message_counts'].get('/parameter_events', 0) > 0
+    # one clock in the bag: every message logged at its receive time on the simulated clock,
+    # so the bag lasts the run's 3 s although the tuner stamps its events with wall time
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['starting_time']['nanoseconds_since_epoch'] == 0
+    assert info['duration']['nanoseconds'] == 3_000_000_000

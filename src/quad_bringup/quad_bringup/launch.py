@@ -38,7 +38,7 @@ from typing import Any, BinaryIO, Callable, Iterator, Sequence
 import numpy as np
 import yaml
 
-from quad_common import exit_codes, graph
+from quad_common import exit_codes, graph, topics
 from quad_common.hashing import parameter_hash
 from quad_common.records import RunRecord
 from quad_common.topics import NAMESPACE
@@ -967,6 +967,22 @@ def _quote_params(values: dict[str, Any]) -> list[str]:
 
 
 # --- the verdict ------------------------------------------------------------------------------
+def free_running_verdict(rec: RunRecord) -> None:
+    """``sync: free``: the plant steps on its own pace and every other node publishes at its
+    timer's ticks, so only the plant's topics hold every step; the steps another node's
+    timer did not publish are counted in ``completeness['free_running_skipped']``, not
+    gaps.  A gap in the plant's own topics stays one."""
+    report = rec.meta.get('completeness')
+    if not report:
+        return
+    plant = {topics.resolved(t) for t in graph.PLANT.all_outputs} | \
+        {t.key for t in graph.PLANT.all_outputs}
+    skipped = {t: r for t, r in report['missing'].items() if t not in plant}
+    report['missing'] = {t: r for t, r in report['missing'].items() if t in plant}
+    report['free_running_skipped'] = skipped
+    report['complete'] = not report['missing'] and not report['conflicts']
+
+
 def check_complete(rec: RunRecord, allow_partial: bool) -> str | None:
     """None for a complete run; the one-line reason (``Completeness.reason()``) otherwise,
     raised as LaunchError (exit 1) unless ``allow_partial``."""
@@ -1067,6 +1083,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             wall = time.perf_counter() - start
             failure = rec.meta.get('failure')
             # a failed run (exit 3) is kept whatever its steps; the reason joins its line
+            if params['plant']['sync'] == 'free':
+                free_running_verdict(rec)
             partial = check_complete(rec, args.allow_partial or bool(failure))
             if failure and partial:
                 rec.meta['failure'] = f'{failure}; {partial}'
@@ -1084,8 +1102,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             metrics = compute_metrics(rec, scenario.flat(params))
             metrics.update(partial_fields(rec))
             # optional topics (observer states) a replacement node did not publish
-            metrics['absent_topics'] = list(
-                (rec.meta.get('completeness') or {}).get('absent', []))
+            report = rec.meta.get('completeness') or {}
+            metrics['absent_topics'] = list(report.get('absent', []))
+            metrics['sync'] = params['plant']['sync']
+            if 'free_running_skipped' in report:
+                metrics['free_running_skipped'] = report['free_running_skipped']
             outputs.write_metrics(metrics)
         except KeyboardInterrupt:
             progress.close()

@@ -170,6 +170,16 @@ LOCKSTEP = (
     _f('input_timeout', 2.0, 'wall time to wait for an input before logging what is missing',
        's', 0.01, 1e4),
     _b('keep_alive', False, 'after the last step stay up, idle and silent, instead of exiting 0'),
+    _s('sync', 'lockstep', "'lockstep': act on step k once every input stamped k is in (exact, "
+       "deterministic); 'free': the plant steps every dt paced by real_time_factor (> 0) "
+       'holding the latest control and wind, the other nodes run on a timer at 1/dt on their '
+       'clock with the newest input of each topic (not deterministic)', ('lockstep', 'free')),
+    _f('max_input_age', 0.1, "sync: free: an odometry older than this (node clock) is counted "
+       'and logged, and a controller holds a safe command (hover thrust, level attitude)',
+       's', 1e-3, 1e4),
+    _f('startup_timeout', 60.0, 'wall time a node waits for its graph at start-up (and a '
+       'lockstep node for the next step) before it gives up with exit 1 and one line saying '
+       'what it waited for (0 = for ever)', 's', 0.0, 1e6),
 )
 
 

@@ -6,6 +6,7 @@ import sys
 from typing import Any
 
 from quad_common import graph
+from quad_common.samples import WrenchRow
 from quad_ros.lockstep import LockstepNode
 from quad_ros.node_main import run_node
 
@@ -15,6 +16,11 @@ class AttitudeNode(LockstepNode):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(graph.ATTITUDE_CONTROLLER, **kwargs)
+
+    def safe_outputs(self, k: int) -> dict[str, Any]:
+        """Free running on stale odometry: hover thrust, no torque."""
+        hover = self.params['mass'] * self.params['gravity']
+        return {'control': WrenchRow(0.0, 0.0, hover, 0.0, 0.0, 0.0)}
 
 
 def main(args: list[str] | None = None) -> int:

@@ -143,6 +143,46 @@ def topic_decoder(topic: Topic, dt: float) -> Decoder:
     raise ValueError(f'no lockstep decoder for {topic.name} ({topic.type})')
 
 
+def free_decoder(topic: Topic) -> Decoder:
+    """``f(bytes) -> (stamp ns, value)`` for ``topic``, any stamp (``sync: free`` takes the
+    newest message, on or off the step grid); the content is checked as in the lockstep."""
+    if topic.type == topics.CLOCK_TYPE:
+        def clock(buf: bytes) -> tuple[int, Any]:
+            sec, ns = cdr.decode_clock(buf)
+            return _stamp_ns(sec, ns), None
+        return clock
+    sample = topic.sample
+    if topic.type == topics.ODOMETRY_TYPE:
+        def odometry(buf: bytes) -> tuple[int, Any]:
+            (sec, ns), _, _, row = cdr.decode_odometry(buf)
+            _finite(topics.ODOMETRY.fields, row)
+            return _stamp_ns(sec, ns), sample(*row)
+        return odometry
+    if topic.type == topics.WRENCH_TYPE:
+        def wrench(buf: bytes) -> tuple[int, Any]:
+            (sec, ns), _, row = cdr.decode_wrench(buf)
+            _finite(('force.x', 'force.y', 'force.z', 'torque.x', 'torque.y', 'torque.z'), row)
+            return _stamp_ns(sec, ns), sample(*row)
+        return wrench
+    if topic.type == topics.ARRAY_TYPE and topic.layout is not None:
+        layout = topic.layout
+
+        def array(buf: bytes) -> tuple[int, Any]:
+            values = layout.check(*cdr.decode_array_as(layout, buf))
+            t = values[0]
+            if not 0.0 <= t <= MAX_STEP:   # seconds: far beyond any run
+                raise MessageError(f'step time {t!r} s is not a time of a run')
+            return int(round(t * 1e9)), sample(*values[1:])
+        return array
+    raise ValueError(f'no free-running decoder for {topic.name} ({topic.type})')
+
+
+def _stamp_ns(sec: int, ns: int) -> int:
+    if sec < 0 or not 0 <= ns < 1_000_000_000:
+        raise MessageError(f'time stamp {sec} s {ns} ns is not a valid time')
+    return sec * 1_000_000_000 + ns
+
+
 def sink_decoder(topic: Topic, dt: float) -> Decoder:
     """``topic_decoder`` plus every check a lockstep node makes on the input (e.g. a unit
     quaternion): what sinks (collector, bag reader) use, so that they keep exactly the

@@ -29,6 +29,14 @@ own output of step ``k``.  So, and since rclpy gives a callback no publisher ide
 * anything malformed (layout, length, non-finite, non-unit quaternion, off the step grid) is
   rejected before all of this.
 
+Free running (``sync: free``).  A node other than the plant then acts on a timer at ``1/dt`` of
+its own clock (simulated time with ``use_sim_time``, else wall time): at each tick it takes the
+newest message of each input, whatever its stamp (best-effort subscriptions, which match
+reliable and best-effort publishers), and publishes the outputs of step ``round(now / dt)``.
+An odometry older than ``max_input_age`` is counted (``stale_input``) and logged, and a node
+with a ``safe_outputs`` hook (the controllers) publishes that instead of computing on stale
+data.  Such a run is not deterministic.
+
 A steady-clock watchdog logs which topics the node waits for, and keeps logging, when no step
 completes within ``input_timeout`` s; it also reports a publisher that appears on an input
 during the run.  After its last step a node finishes; ``run_node`` then makes sure every
@@ -51,7 +59,7 @@ from quad_common.measurement import input_view
 from quad_common.topics import NAMESPACE, Topic
 
 from . import codecs
-from .qos import announcement_qos, publisher_qos, subscription_qos
+from .qos import announcement_qos, free_subscription_qos, publisher_qos, subscription_qos
 from .ros_params import declare_and_validate
 
 #: Seconds the start-up conditions must hold before a node says it is ready.
@@ -120,12 +128,19 @@ class LockstepNode(Node):
         lead = {t.key for t in spec.lead_outputs}
         self._lead = [(k, p, e) for t, k, p, e in self._out_pubs if k in lead]
         self._step_outputs = [(k, p, e) for t, k, p, e in self._out_pubs if k not in lead]
+        self.free = self.params['sync'] == 'free'
+        self._newest: dict[str, tuple[int, Any]] = {}     # free running: (stamp ns, value)
+        self._free_timer: Any = None
+        self._last_free_step = -1
+        self._max_age_ns = int(self.params['max_input_age'] * 1e9)
         self._subs: dict[str, Any] = {}
-        sub_qos = subscription_qos()
+        # free running, any publisher matches; the plant keeps its own pace and hold (offer)
+        free_timed = self.free and not spec.lead_outputs
+        sub_qos = free_subscription_qos() if self.free else subscription_qos()
         for topic in spec.inputs:
+            callback = self._free_callback(topic) if free_timed else self._callback(topic)
             self._subs[topic.key] = self.create_subscription(
-                message_class(topic.type), topic.name, self._callback(topic), sub_qos,
-                raw=True)
+                message_class(topic.type), topic.name, callback, sub_qos, raw=True)
         self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
                                                 announcement_qos())
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -234,6 +249,8 @@ class LockstepNode(Node):
         self.destroy_timer(self._startup)
         self._ready_pub.publish(String(data=self.get_name()))
         self._last_progress = time.monotonic()
+        if self.free and not self.spec.lead_outputs:
+            self._free_timer = self.create_timer(self.dt, self._free_tick)
         self.on_ready()
         if self._n_inputs and len(self._inbox) == self._n_inputs:
             self._run_held(self.expected_step)
@@ -254,6 +271,78 @@ class LockstepNode(Node):
                 return
             self.offer(topic, key, k, value, buf)
         return callback
+
+    # --- free running -------------------------------------------------------------------------
+    def _free_callback(self, topic: Topic) -> Callable[[bytes], None]:
+        """Keep the newest well-formed message of ``topic`` and its stamp (any stamp)."""
+        decode = codecs.free_decoder(topic)
+        view = input_view(topic.type)
+        key = topic.key
+
+        def callback(buf: bytes) -> None:
+            try:
+                k, value = decode(buf)
+                if view is not None:
+                    value = view(value)
+            except (MessageError, ValueError, TypeError, OverflowError) as exc:
+                self.reject(topic, 'malformed', str(exc))
+                return
+            self._newest[key] = (k, value)      # k: the stamp in nanoseconds
+            if self._last_free_step < 0 and self.ready:
+                # step 0 as soon as its inputs are in: the simulated clock stands until the
+                # free plant has a first control and wind, so no timer would fire before
+                self._free_tick()
+        return callback
+
+    def safe_outputs(self, k: int) -> dict[str, Any] | None:
+        """What a free-running node publishes for step ``k`` when its odometry is older than
+        ``max_input_age`` (None: publish nothing; the controllers hold a safe command)."""
+        return None
+
+    def _free_tick(self) -> None:
+        """One free-running step on the node's clock, with the newest inputs."""
+        if self.finished or self.failure is not None:
+            return
+        now = self.get_clock().now().nanoseconds
+        k = int(round(now / (self.dt * 1e9)))
+        if k <= self._last_free_step:
+            return
+        k = min(k, self.last_step)
+        inputs: dict[str, Any] = {}
+        stale: list[str] = []
+        for topic in self.spec.inputs:
+            if topic is topics.CLOCK:       # the time is the node's clock
+                inputs[topic.key] = None
+                continue
+            held = self._newest.get(topic.key)
+            if held is None:
+                return                      # not every input has arrived yet
+            stamp_ns, value = held
+            if topic.type == topics.ODOMETRY_TYPE and now - stamp_ns > self._max_age_ns:
+                stale.append(f'{self.resolve_topic_name(topic.name)} '
+                             f'{(now - stamp_ns) * 1e-9:.3f} s old')
+            inputs[topic.key] = value
+        self._last_free_step = k
+        if stale:
+            self.counts['stale_input'] = self.counts.get('stale_input', 0) + 1
+            self.get_logger().warn(f'step {k}: {", ".join(stale)} (max_input_age '
+                                   f'{self.params["max_input_age"]:g} s): holding a safe '
+                                   'command', throttle_duration_sec=1.0)
+            values = self.safe_outputs(k)
+            if values is not None:
+                for key, pub, encode in self._step_outputs:
+                    if key in values:
+                        pub.publish(encode(k, values[key]))
+            self._end_free_step(k)
+            return
+        self._run_step(k, inputs)
+        self._end_free_step(k)
+
+    def _end_free_step(self, k: int) -> None:
+        self._last_progress = time.monotonic()
+        if k >= self.last_step and not self.finished:
+            self.finished = True
+            self.get_logger().info(f'run complete (free running): t = {k * self.dt:.2f} s')
 
     def reject(self, topic: Topic, reason: str, detail: str) -> None:
         self.rejected += 1

@@ -40,6 +40,16 @@ def subscription_qos() -> QoSProfile:
                       durability=DurabilityPolicy.VOLATILE)
 
 
+def free_subscription_qos() -> QoSProfile:
+    """What a free-running node's inputs request: best effort, volatile, the newest few
+    (``sync: free`` uses the newest message of each topic).  A best-effort subscription
+    matches reliable and best-effort publishers alike (sensor-data QoS, as most estimators
+    and drivers publish)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
 def announcement_qos() -> QoSProfile:
     """Reliable, transient local, depth 1: what an announcer offers (its latest announcement,
     also to a subscriber that matches later)."""

@@ -49,10 +49,6 @@ PLANT = (
              "replaced by one of your own that does not announce)"),
     float_spec('real_time_factor', 0.0, 'pace the plant at this multiple of real time (0 = as '
                'fast as possible)', '', 0.0, 1e4),
-    str_spec('sync', 'lockstep', "'lockstep': integrate step k once the control and wind of "
-             "step k are in; 'free': step every dt of simulated time, paced by "
-             'real_time_factor (> 0), holding the latest control and wind (zero-order hold)',
-             ('lockstep', 'free')),
 )
 
 

@@ -245,3 +245,23 @@ def test_gains_change_at_run_time_from_the_next_step_and_constants_stay(tmp_path
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert info['starting_time']['nanoseconds_since_epoch'] == 0
     assert info['duration']['nanoseconds'] == 3_000_000_000
+
+
+def test_a_node_started_alone_gives_up_after_its_startup_timeout(tmp_path, domain_id):
+    """``ros2 run quad_wind wind`` on a domain with no graph, ``startup_timeout`` 2 s: the
+    node does not wait for ever; it exits 1 within a few seconds with one line naming what
+    it waited for."""
+    import subprocess
+    import sys
+    import time
+
+    start = time.monotonic()
+    res = subprocess.run([sys.executable, '-m', graph.WIND.module, '--ros-args', '-r',
+                          '__ns:=/quad', '-p', 'startup_timeout:=2.0'],
+                         env=launching.env(domain_id), capture_output=True, text=True,
+                         timeout=60)
+    took = time.monotonic() - start
+    assert res.returncode == 1, res.stderr
+    assert 'not started within startup_timeout = 2 s' in res.stderr, res.stderr
+    assert 'a publisher of /quad/ground_truth/odometry' in res.stderr, res.stderr
+    assert took < 30, took

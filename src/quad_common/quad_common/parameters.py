@@ -177,9 +177,9 @@ LOCKSTEP = (
     _f('max_input_age', 0.1, "sync: free: an odometry older than this (node clock) is counted "
        'and logged, and a controller holds a safe command (hover thrust, level attitude)',
        's', 1e-3, 1e4),
-    _f('startup_timeout', 60.0, 'wall time a node waits for its graph at start-up (and a '
-       'lockstep node for the next step) before it gives up with exit 1 and one line saying '
-       'what it waited for (0 = for ever)', 's', 0.0, 1e6),
+    _f('startup_timeout', 60.0, 'wall time a node waits for its graph at start-up (its '
+       'inputs\' publishers, its outputs\' subscribers) before it gives up with exit 1 and one '
+       'line saying what it waited for (0 = for ever)', 's', 0.0, 1e6),
 )
 
 

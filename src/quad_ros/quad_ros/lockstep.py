@@ -118,6 +118,7 @@ class LockstepNode(Node):
         self._n_inputs = len(spec.inputs)
         self._input_timeout = self.params['input_timeout']
         self._last_progress = time.monotonic()
+        self._started = self._last_progress
         self._last_wait_log = 0.0
         self._foreign: set[str] = set()
         self._out_pubs: list[tuple[Topic, str, Any, codecs.Encoder]] = []
@@ -458,7 +459,19 @@ class LockstepNode(Node):
                     'step this node waits for cannot be told from the run\'s own; a conflict '
                     'ends the run', throttle_duration_sec=5.0)
 
+    def _check_startup_timeout(self, now: float) -> None:
+        """Give up (exit 1, one line) when the start-up gate has not passed in time."""
+        limit = self.params['startup_timeout']
+        if self.ready or limit <= 0.0 or now - self._started < limit:
+            return
+        self.fail(f'{self.get_name()}: not started within startup_timeout = {limit:g} s on '
+                  f'domain {self._domain()}: waiting for '
+                  f'{self.waiting_for or "the start-up conditions"}', exit_codes.FAILED)
+
     def _check_waiting(self) -> None:
+        if self.finished:
+            return
+        self._check_startup_timeout(time.monotonic())
         if self.finished:
             return
         if self.ready:

@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from launching import launch_into
 
 pytestmark = pytest.mark.ros

@@ -9,11 +9,11 @@ import math
 import re
 from pathlib import Path
 
+import launching
 import numpy as np
 import pytest
 import yaml
 
-import launching
 from quad_bringup import inprocess, scenario
 from quad_common import graph, topics
 from quad_recording.bag_reader import check_complete, read_bag

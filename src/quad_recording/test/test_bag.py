@@ -4,7 +4,6 @@ part of the run are skipped and counted, an incomplete run is named."""
 from __future__ import annotations
 
 import functools
-
 import json
 import subprocess
 import sys

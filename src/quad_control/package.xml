@@ -9,6 +9,11 @@
 
   <exec_depend>quad_common</exec_depend>
   <exec_depend>quad_ros</exec_depend>
+  <!-- the reference node's mission inputs (docs/missions.md) -->
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <!-- pip only (no rosdep key): osqp, for mpc_solver 'osqp'; see setup.py -->

@@ -144,3 +144,25 @@ VIZ_MARKERS = Topic('viz/markers', MARKER_ARRAY_TYPE, None, None,
 #: The visualizer's topics (recorded when a visualizer publishes them).
 VIZ = (VIZ_PATH, VIZ_REFERENCE_PATH, VIZ_MARKERS)
 # --- end of the visualisation block -----------------------------------------------------------
+
+
+# --- Missions (issue 22): what any node may send the reference node --------------------------
+# Not step topics and not in ``ALL``: sent at any time by any publisher (best effort or
+# reliable), applied by the reference at the next step it computes (docs/missions.md).
+TRAJECTORY_TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
+POSE_STAMPED_TYPE = 'geometry_msgs/msg/PoseStamped'
+
+MISSION_PATH = Topic('mission/path', PATH_TYPE, None, None,
+                     'waypoints (world): pose stamps are absolute times on the simulated clock, '
+                     'or all zero for the speed limits', per_step=False, short='mission_path')
+MISSION_TRAJECTORY = Topic('mission/trajectory', TRAJECTORY_TYPE, None, None,
+                           'trajectory points (world): transforms[0], velocities[0], '
+                           'accelerations[0] at time_from_start after the header stamp',
+                           per_step=False, short='mission_trajectory')
+MISSION_GOAL = Topic('mission/goal', POSE_STAMPED_TYPE, None, None,
+                     'go to this pose (world) along one minimum-jerk segment within the limits',
+                     per_step=False, short='mission_goal')
+
+#: The reference node's mission inputs.
+MISSIONS = (MISSION_PATH, MISSION_TRAJECTORY, MISSION_GOAL)
+# --- end of the missions block ----------------------------------------------------------------

@@ -12,9 +12,11 @@ import math
 from typing import Any, Mapping
 
 from quad_common.interfaces import Reference
-from quad_common.parameters import float_spec, list_spec, register_group
+from quad_common.parameters import ParameterError, float_spec, list_spec, register_group, str_spec
 from quad_common.registry import Registry
 from quad_common.samples import ReferenceSample
+
+from . import missions
 
 REFERENCES: Registry[Reference] = Registry('reference trajectory', Reference)
 
@@ -96,12 +98,83 @@ class Figure8:
                                0.0, 0.0)
 
 
+#: Limits of the speed-timed waypoints and of every mission received over ROS.
+MISSION_LIMITS = (
+    float_spec('max_speed', 1.0, "speed limit of 'waypoints' timed by 'speed' and of the "
+               'goals and paths received over ROS', 'm/s', 0.01, 100.0),
+    float_spec('max_acceleration', 2.0, "acceleration limit of 'waypoints' timed by 'speed' "
+               'and of the goals and paths received over ROS', 'm/s^2', 0.01, 100.0),
+    float_spec('max_yaw_rate', 1.0, "yaw-rate limit of 'waypoints' timed by 'speed' and of the "
+               'goals and paths received over ROS', 'rad/s', 0.01, 100.0),
+)
+WAYPOINT_PARAMETERS = (
+    list_spec('waypoints', (0.5, 0.0, 1.0, 0.0), "'waypoints': x, y, z, yaw of each waypoint, "
+              'one after the other (4 numbers a waypoint, world frame; the reference starts at '
+              'rest at the first)', 'm, rad', -1e4, 1e4),
+    str_spec('waypoint_timing', 'speed', "'waypoints': 'speed' (rest-to-rest minimum-jerk legs "
+             "within max_speed, max_acceleration, max_yaw_rate) or 'times' (through each "
+             'waypoint at its waypoint_times entry)', ('speed', 'times')),
+    list_spec('waypoint_times', (0.0,), "'waypoints' with waypoint_timing 'times': the time of "
+              'each waypoint, one per waypoint, increasing (the first is held until its time)',
+              's', 0.0, 1e6),
+    *MISSION_LIMITS,
+)
+
+
+def mission_limits(p: Mapping[str, Any]) -> missions.Limits:
+    """The mission limits of the reference node's parameters."""
+    return missions.Limits(p['max_speed'], p['max_acceleration'], p['max_yaw_rate'])
+
+
+def waypoint_mission(p: Mapping[str, Any]) -> missions.WaypointMission:
+    """The mission of the ``waypoints`` parameters; ParameterError names what is wrong."""
+    flat = p['waypoints']
+    if len(flat) % 4:
+        raise ParameterError('waypoints', list(flat), f'groups of 4 numbers x, y, z, yaw '
+                             f'(got {len(flat)} numbers)')
+    points = tuple(tuple(flat[i:i + 4]) for i in range(0, len(flat), 4))
+    times = None
+    if p['waypoint_timing'] == 'times':
+        times = tuple(p['waypoint_times'])
+        if len(times) != len(points):
+            raise ParameterError('waypoint_times', list(times), f'one time per waypoint: '
+                                 f'{len(points)} numbers (got {len(times)})')
+        for i in range(1, len(times)):
+            if times[i] <= times[i - 1]:
+                raise ParameterError('waypoint_times', list(times),
+                                     f'increasing times (entry {i}, {times[i]:g} s, is not '
+                                     f'after {times[i - 1]:g} s)')
+    return missions.WaypointMission(points, times)
+
+
+def check_waypoints(p: Mapping[str, Any]) -> None:
+    """With ``trajectory: waypoints``, the waypoint parameters make a mission."""
+    if p.get('trajectory') == 'waypoints':
+        waypoint_mission(p)
+
+
+class Waypoints:
+    """The mission of the ``waypoints`` parameters (``quad_control.missions``)."""
+
+    def __init__(self, p: Mapping[str, Any]) -> None:
+        self.plan = missions.start_plan(waypoint_mission(p), mission_limits(p))
+
+    def at(self, t: float) -> ReferenceSample:
+        return self.plan.at(t)
+
+
 REFERENCES.register('helix', Helix, HELIX_PARAMETERS, "the paper's helix (section 5)")
 REFERENCES.register('hover', Hover, (HOVER_POSITION,), 'hold hover_position')
 REFERENCES.register('step', Step, (*HELIX_PARAMETERS, HOVER_POSITION, STEP_TIME),
                     'helix start, then hover_position from step_time')
 REFERENCES.register('figure8', Figure8, FIGURE8_PARAMETERS, 'figure-eight around hover_position')
+REFERENCES.register('waypoints', Waypoints, WAYPOINT_PARAMETERS,
+                    'minimum-jerk plan through waypoints (timed, or within speed limits)',
+                    (check_waypoints,))
 
 TRAJECTORY = REFERENCES.selector('trajectory', 'helix', "reference ('helix': the paper's)")
 
-register_group('reference', lambda: (TRAJECTORY, *REFERENCES.parameter_specs()))
+# MISSION_LIMITS come with 'waypoints', which is always registered: every trajectory takes
+# missions over ROS (reference_core), and they read the limits
+register_group('reference', lambda: (TRAJECTORY, *REFERENCES.parameter_specs()),
+               lambda: REFERENCES.checks())

@@ -24,9 +24,10 @@ joined segments are continuous in all three (C2).  Three kinds of mission build 
 
 Any mission starts at the time it is applied, ``t_now``, from the current state of the plan
 it replaces (``plan_mission``): there is no jump in position, velocity or acceleration at the
-join.  A timed mission (waypoint times, trajectory points) whose first point comes sooner
-after ``t_now`` than a rest-to-rest minimum-jerk segment within the limits would reach it (a
-stamp in the past, or too soon) is shifted later as a whole by the difference.
+join.  A timed mission (waypoint times, trajectory points) whose first time is not after
+``t_now`` (a stamp in the past) is started from now: shifted later as a whole, so that its
+first point comes as long after ``t_now`` as a rest-to-rest minimum-jerk segment within the
+limits takes to reach it.  Times in the future are kept as given.
 """
 from __future__ import annotations
 
@@ -256,7 +257,8 @@ def _stop_after(plan_end: float, last: State, limits: Limits) -> list[Quintic]:
     if all(x == 0.0 for x in last.v) and all(x == 0.0 for x in last.a):
         return []
     speed = max(_norm3(last.v), abs(last.v[3]) * limits.max_speed / limits.max_yaw_rate)
-    T = max(2.0 * speed / limits.max_acceleration, MIN_DURATION)
+    # peak deceleration about 0.4 a_max (1.5 v / T), and a gentle jerk
+    T = max(4.0 * speed / limits.max_acceleration, MIN_DURATION)
     # stop where a constant deceleration over T would: half of v T ahead
     end = State(tuple(p + 0.5 * v * T for p, v in zip(last.p, last.v)))  # type: ignore[arg-type]
     return [fitted_segment(plan_end, last, end, limits, T)]
@@ -283,14 +285,20 @@ def _speed_limited(t_now: float, current: State, points: Sequence[Vec4],
 
 
 def lead_time(current: State, first: Vec4, limits: Limits) -> float:
-    """The least time from ``t_now`` to a timed mission's first point: what a rest-to-rest
-    minimum-jerk segment within the limits takes (at least ``MIN_DURATION``)."""
+    """The time a rest-to-rest minimum-jerk segment within the limits takes from ``current``
+    to a timed mission's first point (at least ``MIN_DURATION``)."""
     return max(rest_to_rest_duration(current.p, first, limits), MIN_DURATION)
+
+
+def past_shift(t_now: float, first: float, lead: float) -> float:
+    """How much later a timed mission runs: 0 if its first time is after ``t_now`` (the
+    user's times are kept), else so that its first point comes ``lead`` after ``t_now``."""
+    return 0.0 if first > t_now else t_now + lead - first
 
 
 def _timed(t_now: float, current: State, points: Sequence[Vec4], times: Sequence[float],
            limits: Limits) -> list[Quintic]:
-    shift = max(0.0, t_now + lead_time(current, points[0], limits) - times[0])
+    shift = past_shift(t_now, times[0], lead_time(current, points[0], limits))
     ts = [t_now] + [t + shift for t in times]
     ps = [current.p] + list(points)
     n = len(ps)
@@ -312,7 +320,7 @@ def _trajectory(t_now: float, current: State, mission: TrajectoryMission,
     yaws = _unwrapped([p.p for p in pts], current.p[3])
     states = [State(y, p.v, p.a) for y, p in zip(yaws, pts)]
     times = [base + p.time for p in pts]
-    shift = max(0.0, t_now + lead_time(current, states[0].p, limits) - times[0])
+    shift = past_shift(t_now, times[0], lead_time(current, states[0].p, limits))
     times = [t + shift for t in times]
     segments = [Quintic(t_now, times[0] - t_now, current, states[0])]
     for i in range(len(states) - 1):

@@ -33,7 +33,7 @@ def topic_table() -> str:
     rows = ['| topic | type | publisher | subscribers | Float64MultiArray layout |',
             '|---|---|---|---|---|']
     for t in (*topics.RECORDED, topics.GRAPH_READY, topics.RECORD_PROGRESS, *topics.VIZ,
-              topics.TF):
+              topics.TF, *topics.MISSIONS):
         layout = ', '.join(t.layout.fields) if t.layout else ''
         pub = graph.publisher_of(t)
         subs = ', '.join(n.name for n in graph.subscribers_of(t, include_sinks=True))
@@ -44,6 +44,8 @@ def topic_table() -> str:
         if t is topics.PARAMETER_EVENTS:
             subs = 'recorder'
         publisher = pub.name if pub else ''
+        if t in topics.MISSIONS:
+            publisher = 'any node (docs/missions.md)'
         if t in (topics.GRAPH_READY, topics.PARAMETER_EVENTS):
             publisher = 'every node'      # each lockstep node announces; rclpy's events
         rows.append(f'| `{topics.resolved(t)}` | `{t.type}` | {publisher} | '

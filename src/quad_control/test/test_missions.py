@@ -228,3 +228,10 @@ def test_waypoint_parameters_pass_their_spec_checks():
                                                             0.5, 0.0, 1.5, 0.0)))
     assert ref.at(0.0)[0:3] == (0.5, 0.0, 0.5)
     assert ref.at(100.0)[0:3] == (0.5, 0.0, 1.5)
+
+
+def test_timed_missions_keep_future_times_even_when_tight():
+    """Only a first time in the past is moved; future times are the user's."""
+    plan = M.plan_mission(M.WaypointMission(((2.0, 0.0, 1.0, 0.0),), (5.5,)), 5.0,
+                          M.State((0, 0, 1, 0)), LIMITS)
+    assert plan.end_time == 5.5 and close(plan.state(5.5).p, (2.0, 0.0, 1.0, 0.0))

@@ -243,23 +243,9 @@ class VisualizerNode(Node):
         self.last_frame = k
 
 
-USAGE = """usage: visualizer [--ros-args ...]
-
-Publish the flown and reference paths (nav_msgs/Path), the vehicle and wind markers
-(visualization_msgs/MarkerArray) and, where tf2_msgs is installed, /tf, in frame world, every
-publish_every_steps steps of the graph's simulated time.  Parameters: the 'visualizer',
-'vehicle' and 'lockstep' groups (README parameter table), e.g.
-  visualizer --ros-args -r __ns:=/quad --params-file ros2_ws/config/paper.yaml
-"""
-
-
 def main(args: list[str] | None = None) -> int:
-    """Run the visualizer alone (``ros2 run quad_viz visualizer``)."""
-    argv = sys.argv[1:] if args is None else list(args)
-    own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
-    if '-h' in own or '--help' in own:
-        print(USAGE, end='')
-        return 0
+    """Run the visualizer alone (``ros2 run quad_viz visualizer``); ``--help`` prints its usage
+    and every parameter it declares (``node_usage``, as the other nodes do) and exits 0."""
     return run_node(VisualizerNode, SPEC.name, args)
 
 

@@ -1,6 +1,7 @@
 """The visualizer node on its own: fed the four topics by a test publisher, it draws every
 10th step once all four hold it, with hand-computed marker poses and colours; rogue, stale
-and malformed messages draw nothing; ``--help`` and bad parameters answer as every node does.
+and malformed messages draw nothing; ``--help`` (every parameter) and bad parameters answer as
+every node does.
 
 Marker poses are float64 computed from exact inputs (a 90-degree yaw, sin 45 deg); 1e-9 m
 leaves room for the float32 colours being compared separately (to 1e-6, float32 resolution)
@@ -13,6 +14,7 @@ import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -29,11 +31,33 @@ def _env(domain: int) -> dict[str, str]:
                 PYTHONUNBUFFERED='1')
 
 
-def test_help_answers_without_starting_a_node():
-    res = subprocess.run([sys.executable, '-m', 'quad_viz.visualizer_node', '--help'],
-                         capture_output=True, text=True, timeout=30)
+VISUALIZER = str(Path(sys.executable).parent / 'visualizer')   # what `ros2 run` starts
+
+
+@pytest.mark.parametrize('cmd', [
+    [VISUALIZER, '--help'], [VISUALIZER, '-h', '--ros-args', '-r', '__ns:=/quad'],
+    [sys.executable, '-m', 'quad_viz.visualizer_node', '--help'],
+], ids=['visualizer --help', 'visualizer -h --ros-args', 'python -m --help'])
+def test_help_lists_every_parameter_without_starting_a_node(tmp_path, cmd):
+    """As the README starts it (the installed executable, ``python -m``): usage and every
+    parameter the node declares with its default, exit 0; no file written in the working
+    folder or under a fresh HOME (no ROS log either)."""
+    from quad_common import graph
+    home = tmp_path / 'home'
+    home.mkdir()
+    work = tmp_path / 'work'
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if not k.startswith('ROS_')}
+    res = subprocess.run(cmd, cwd=work, env=dict(env, HOME=str(home)), capture_output=True,
+                         text=True, timeout=60)
     assert res.returncode == 0, res.stderr
-    assert res.stdout.startswith('usage: visualizer') and 'publish_every_steps' in res.stdout
+    assert res.stdout.startswith('usage: visualizer') and '\nparameters:\n' in res.stdout
+    specs = graph.parameter_specs('visualizer')
+    assert len(specs) > 20   # the vehicle, lockstep and visualizer groups
+    listed = {ln.split()[0] for ln in res.stdout.splitlines() if ln.startswith('  ')}
+    assert listed == {p.name for p in specs}, res.stdout
+    assert '  publish_every_steps (default 10 [steps]): ' in res.stdout
+    assert list(work.iterdir()) == [] and list(home.iterdir()) == [], 'help wrote files'
 
 
 @pytest.mark.ros

@@ -181,6 +181,14 @@ def required_topics() -> set[Topic]:
     return {t for t in topics.ALL if subscribers_of(t) or publisher_of(t) is PLANT}
 
 
+def optional_topics() -> tuple[Topic, ...]:
+    """Step topics that only sinks read (the observers' estimates): a user's replacement node
+    may publish none, so a run with no message at all on one holds it as *absent*, not as a
+    gap; one that was published and has a gap is still incomplete."""
+    required = required_topics()
+    return tuple(t for t in topics.STEP_TOPICS if t not in required)
+
+
 def load_registries(spec: NodeSpec) -> None:
     """Import the modules that register ``spec``'s parameter groups."""
     for module in spec.registries:
@@ -229,5 +237,5 @@ def node_parameters(name: str, values: Mapping[str, Any], strict: bool = False
 
 __all__ = ['GRAPH_NODES', 'LOCKSTEP_NODES', 'NODES', 'NodeSpec', 'ParameterError', 'STEP_ORDER',
            'all_parameter_specs', 'build_core', 'cross_check', 'import_object', 'load_registries',
-           'node', 'node_parameters', 'nodes_declaring', 'parameter_specs', 'publisher_of',
-           'subscribers_of']
+           'node', 'node_parameters', 'nodes_declaring', 'optional_topics', 'parameter_specs',
+           'publisher_of', 'required_topics', 'subscribers_of']

@@ -15,8 +15,9 @@ a bag reader) that sees one topic's messages in arrival order therefore takes:
   late), and ``finish`` takes the held messages in order after the gap, which stays missing.
 
 ``completeness`` turns the sequences of all step topics into one verdict: every topic holds
-exactly the steps ``0..last`` once, or a one-line reason naming the topics and step ranges.
-No ROS import.
+exactly the steps ``0..last`` once, or a one-line reason naming the topics and step ranges;
+``absent_topics`` names the optional topics (``graph.optional_topics``) that saw no message at
+all, which a sink leaves out of that verdict.  No ROS import.
 """
 from __future__ import annotations
 
@@ -120,6 +121,11 @@ class StepSequence:
         """Count a message that could not even be read as a step (malformed, off the grid)."""
         self.skipped[reason] += 1
 
+    @property
+    def seen(self) -> int:
+        """Messages offered or rejected so far, whatever became of them (0: none arrived)."""
+        return self.accepted + sum(self.skipped.values()) + len(self.ahead)
+
     def missing(self, last_step: int) -> list[int]:
         """Steps of ``0..last_step`` not in the sequence."""
         out = [k for a, b in self.gaps for k in range(a, min(b, last_step) + 1)]
@@ -152,6 +158,13 @@ class Completeness:
         return {'complete': self.complete, 'last_step': self.last_step,
                 'missing': dict(self.missing), 'conflicts': dict(self.conflicts),
                 'skipped': {t: dict(c) for t, c in self.skipped.items() if c}}
+
+
+def absent_topics(sequences: Mapping[str, StepSequence], optional: Iterable[str]) -> list[str]:
+    """The topics of ``optional`` (names of ``graph.optional_topics``) of which not one message
+    arrived, sorted: absent from the run (a replacement node publishes none), not a gap.  A
+    topic without a sequence (not subscribed, not in the bag) is absent too."""
+    return sorted(n for n in set(optional) if n not in sequences or not sequences[n].seen)
 
 
 def completeness(sequences: Mapping[str, StepSequence], last_step: int) -> Completeness:

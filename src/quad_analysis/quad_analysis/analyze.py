@@ -6,9 +6,13 @@ For each bag: read it (``bag.read_bag``), take the run's parameters from the bag
 ``quad_eso_mpc.parameters``; missing ones fall back to the defaults of
 ``quad_common.parameters``, with a warning), write ``metrics.json``, ``metrics.md`` and the
 figures.  One bag: everything in DIR.  Several bags: one sub-folder per bag (named after the
-run), plus ``comparison.md`` / ``comparison.json`` and overlay figures in DIR.
+run), plus ``comparison.md`` / ``comparison.json`` and overlay figures in DIR.  An optional
+topic the bag has no message of (the observers' estimates, when a replacement node publishes
+none) is named on one line; metrics.json lists it in ``absent_topics`` and the metrics that
+need it are null.
 
-Exit status: 0 on success, 2 for an unreadable bag or bad arguments (one line on stderr,
+Exit status: 0 on success, 1 for a bag that does not hold one complete run (unless
+``--allow-partial``), 2 for an unreadable bag or bad arguments (one line on stderr,
 ``quad-analyze: error: ...``, no traceback).
 """
 from __future__ import annotations
@@ -22,7 +26,7 @@ from typing import Any, Sequence
 from quad_common import exit_codes, graph
 from quad_recording.bag_reader import BagError, IncompleteRun, check_complete, read_bag
 
-from .metrics import compute_metrics, write_comparison, write_metrics
+from .metrics import compute_metrics, null_for_absent, write_comparison, write_metrics
 
 PROG = 'quad-analyze'
 
@@ -80,6 +84,16 @@ def _default_name(path: Path) -> str:
     if name == 'bag' and path.parent.name:
         return path.parent.name
     return name or 'run'
+
+
+def absent_line(name: str, record: Any) -> str | None:
+    """One line naming the run's absent topics and the metrics that are null for them."""
+    absent = record.meta.get('absent_topics') or []
+    if not absent:
+        return None
+    null = null_for_absent(record)
+    return (f'{name}: absent topics (no message in the bag; optional, only sinks read them): '
+            f'{", ".join(absent)}; null for that: {", ".join(null) or "no metric"}')
 
 
 def run_parameters(record: Any, label: str) -> dict[str, Any]:
@@ -168,6 +182,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     figures.animate(record, folder / 'animation.gif', params=params)
             results.append((name, metrics))
             runs.append(figures.Run(name, record, params))
+            line = absent_line(name, record)
+            if line is not None:
+                print(line)
             print(_summary(name, metrics))
         if several:
             write_comparison(results, out)
@@ -175,9 +192,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 figures.save_figures(runs, out, fmt=fmt)
     except OSError as err:
         print(f'{PROG}: error: cannot write to {out}: {err.strerror or err}', file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     print(f'wrote {out}')
-    return 0
+    return exit_codes.OK
 
 
 if __name__ == '__main__':

@@ -10,7 +10,9 @@ misses a step only drops that step from the comparisons that need it).  Every wi
 the same integer microseconds, so a step on a window edge is classified exactly.
 
 All values are SI (m, rad, N, s).  A metric whose inputs are empty (e.g. the wind window lies
-outside the run) is ``None`` (JSON has no NaN).
+outside the run) is ``None`` (JSON has no NaN); ``absent_topics`` lists the optional topics the
+run has no message of (``record.meta['absent_topics']``), and ``NEEDS`` the metrics that are
+``None`` for that reason.
 """
 from __future__ import annotations
 
@@ -221,6 +223,13 @@ class RunContext:
         return np.sqrt(np.sum(self.e * self.e, axis=1))
 
 
+#: Flattened metric keys that need each optional topic (by key): None when it is absent.
+NEEDS: dict[str, tuple[str, ...]] = {
+    topic: tuple(f'{name}.{axis}' for name in ('observer_rmse', 'observer_rmse_wind')
+                 for axis in axes)
+    for topic, axes in (('position_observer', ('z', 'x', 'y')),
+                        ('attitude_observer', ('phi', 'theta', 'psi')))}
+
 _OBS_UNITS = {'z': 'm/s^2', 'x': 'm/s^2', 'y': 'm/s^2', 'phi': 'rad/s^2', 'theta': 'rad/s^2',
               'psi': 'rad/s^2'}
 
@@ -386,6 +395,22 @@ def _recorder_rtf(c: RunContext) -> float | None:
 @metric('defaulted_parameters', '', 'parameters the metrics needed and the run did not give')
 def _defaulted(c: RunContext) -> list[str]:
     return c.defaulted
+
+
+@metric('absent_topics', '', 'optional topics (the observers\' estimates) of which the run '
+        'has no message, e.g. from a replacement node that publishes none: the metrics that '
+        'need them (NEEDS) are null')
+def _absent_topics(c: RunContext) -> list[str]:
+    return sorted(c.record.meta.get('absent_topics') or [])
+
+
+def null_for_absent(record: RunRecord) -> list[str]:
+    """The flattened metric keys that are None because their topic is absent (``NEEDS``)."""
+    keys = {name: key for key, name in (record.meta.get('topics') or {}).items()}
+    out: list[str] = []
+    for name in sorted(record.meta.get('absent_topics') or []):
+        out.extend(NEEDS.get(keys.get(name, name.rsplit('/', 1)[-1]), ()))
+    return out
 
 
 def compute_metrics(record: RunRecord, params: Mapping[str, Any]) -> dict[str, Any]:

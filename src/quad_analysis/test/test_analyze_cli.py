@@ -2,11 +2,15 @@
 
 Bad bags (missing, empty, truncated, not a bag) exit 2; a bag that does not hold exactly one
 complete run exits 1 naming the topics and missing steps, unless ``--allow-partial``, which
-marks metrics.json ``partial`` with the ranges.
+marks metrics.json ``partial`` with the ranges.  An optional topic without any message is
+absent, not a gap (``absent_topics``).  The last tests run the console script as a user
+types it.
 """
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -65,3 +69,57 @@ def test_complete_bag_is_not_partial(synthetic_bag, tmp_path, capsys):
     assert code == 0, err
     metrics = json.loads((tmp_path / 'out' / 'metrics.json').read_text())
     assert 'partial' not in metrics and metrics['steps'] == STEPS - 1
+
+
+# ---- as a user runs it: the console script -----------------------------------------------------
+
+QUAD_ANALYZE = Path(sys.executable).parent / 'quad-analyze'
+
+
+def _run(*args: str | Path) -> subprocess.CompletedProcess:
+    return subprocess.run([str(QUAD_ANALYZE), *map(str, args)], capture_output=True, text=True,
+                          timeout=180)
+
+
+def _error_line(res: subprocess.CompletedProcess) -> str:
+    assert 'Traceback' not in res.stderr, res.stderr
+    return _one_error_line(res.stderr.strip().splitlines())
+
+
+def test_optional_topics_without_messages_are_absent_and_listed(tmp_path):
+    """The observers' estimates (only sinks read them) with no message at all, one without a
+    channel and one with a silent channel: analysed, listed in one line and in metrics.json,
+    their metrics null; the others computed."""
+    bag = tmp_path / 'own'
+    write_synthetic_bag(bag, skip=('position_observer',),
+                        omit={'attitude_observer': range(STEPS)})
+    res = _run(bag, '--out', tmp_path / 'out')
+    assert res.returncode == 0, res.stderr
+    absent = ['/quad/attitude_observer', '/quad/position_observer']
+    lines = [ln for ln in res.stdout.splitlines() if 'absent topics' in ln]
+    assert len(lines) == 1 and all(t in lines[0] for t in absent), res.stdout
+    assert 'observer_rmse.phi' in lines[0] and 'observer_rmse_wind.z' in lines[0], lines[0]
+    metrics = json.loads((tmp_path / 'out' / 'metrics.json').read_text())
+    assert metrics['absent_topics'] == absent and 'partial' not in metrics
+    assert all(v is None for v in metrics['observer_rmse'].values()), metrics['observer_rmse']
+    assert metrics['rmse_3d'] is not None and metrics['steps'] == STEPS - 1
+    assert (tmp_path / 'out' / 'fig9_observers.png').stat().st_size > 0
+    # a complete bag lists none
+    write_synthetic_bag(tmp_path / 'full')
+    res = _run(tmp_path / 'full', '--out', tmp_path / 'full_out', '--no-figures')
+    assert res.returncode == 0 and 'absent' not in res.stdout, res.stdout
+    assert json.loads((tmp_path / 'full_out' / 'metrics.json').read_text())[
+        'absent_topics'] == []
+
+
+@pytest.mark.parametrize('omit, named', [
+    ({'attitude_observer': range(10, 20)}, '/quad/attitude_observer: missing steps 10-19'),
+    ({'control': range(STEPS)}, f'/quad/control: missing steps 0-{STEPS - 1}'),
+], ids=['published optional topic with a gap', 'required topic without messages'])
+def test_a_gap_or_a_silent_required_topic_is_still_an_error(tmp_path, omit, named):
+    bag = tmp_path / 'bag'
+    write_synthetic_bag(bag, omit=omit)
+    res = _run(bag, '--out', tmp_path / 'out', '--no-figures')
+    assert res.returncode == 1, res.stderr
+    assert named in _error_line(res)
+    assert not (tmp_path / 'out').exists()

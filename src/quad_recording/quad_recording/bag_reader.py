@@ -7,7 +7,14 @@ sequence is kept (``quad_common.steps``): stale or repeated copies, copies a for
 sent ahead of the run, malformed messages and stamps off the step grid or after the run's last
 step are skipped and counted per topic, and
 ``record.meta['completeness']`` says whether every step topic holds exactly steps ``0..N``
-once (``check_complete`` turns an incomplete run into a one-line ``IncompleteRun``).
+once (``check_complete`` turns an incomplete run into a one-line ``IncompleteRun``).  An
+optional topic (``graph.optional_topics``: the observers' estimates, which only sinks read)
+with no message at all is *absent* (``record.meta['absent_topics']``, no rows), not a gap.
+
+Topic names: those the recorder resolved, remaps included (custom data
+``quad_eso_mpc.topics``); in a bag without them (older recorders, a truncated file) the
+default names under the detected namespace, and where one is missing the one topic of the
+same type whose name ends in the topic's relative name.
 
 Storage: complete MCAP files through the ``mcap`` library; sqlite3 bags through ``sqlite3``
 (in insertion order); truncated MCAP files (a killed recorder) through ``mcap_salvage`` when
@@ -21,13 +28,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping
 
-from quad_common import records, topics
+from quad_common import graph, records, topics
 from quad_common.layouts import MessageError
-from quad_common.steps import Completeness, StepSequence, completeness
+from quad_common.steps import Completeness, StepSequence, absent_topics, completeness
 from quad_ros import codecs
 
 from . import mcap_salvage
-from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError
+from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, TOPICS_KEY, BagError
 
 Messages = Callable[[set[str]], Iterator[tuple[str, int, bytes]]]
 
@@ -250,6 +257,62 @@ def _json_object(custom: Mapping[str, str], key: str, warnings: list[str]) -> di
     return value
 
 
+def _stored_names(custom: Mapping[str, str], warnings: list[str]
+                  ) -> tuple[str, dict[str, str]] | None:
+    """(namespace, {key: name}) the recorder stored (``TOPICS_KEY``); None without them."""
+    value = _json_object(custom, TOPICS_KEY, warnings)
+    if value is None:
+        return None
+    ns, names = value.get('namespace'), value.get('topics')
+    if not (isinstance(ns, str) and isinstance(names, dict)
+            and all(isinstance(v, str) and v.startswith('/') for v in names.values())):
+        warnings.append(f'custom data {TOPICS_KEY} is not {{namespace, topics: {{key: '
+                        'name}}}; ignored')
+        return None
+    return ns.strip('/'), {str(k): v for k, v in names.items()}
+
+
+def _by_suffix(topic: topics.Topic, bag_topics: Mapping[str, str], taken: set[str]
+               ) -> str | None:
+    """The one bag topic of ``topic``'s type named ``.../<its relative name>`` (not the name
+    of a longer topic ending the same way, e.g. ground_truth/odometry for odometry, nor one
+    ``taken`` by another topic); None if there is none or several."""
+    suffix = '/' + topic.name.lstrip('/')
+    longer = ['/' + t.name for t in topics.STEP_TOPICS
+              if t is not topic and ('/' + t.name).endswith(suffix)]
+    found = [n for n, ty in bag_topics.items() if ty == topic.type and n.endswith(suffix)
+             and n not in taken and not any(n.endswith(x) for x in longer)]
+    return found[0] if len(found) == 1 else None
+
+
+def _topic_names(bag_topics: Mapping[str, str], custom: Mapping[str, str],
+                 namespace: str | None, warnings: list[str]) -> tuple[str, dict[str, str]]:
+    """(namespace, {step topic key: name in the bag}).
+
+    The recorder's own names (remaps included) when it stored them and ``namespace`` is not
+    another one; else the default names under ``namespace`` or the detected one, and, unless
+    ``namespace`` was given, for a default name the bag lacks the one topic of the same type
+    and name suffix (``_by_suffix``)."""
+    stored = _stored_names(custom, warnings)
+    if stored is not None and (namespace is None or namespace.strip('/') == stored[0]):
+        ns, given = stored
+        return ns, {t.key: given.get(t.key, topics.resolved(t, ns)) for t in topics.STEP_TOPICS}
+    ns = _detect_namespace(bag_topics, namespace)
+    names = {t.key: topics.resolved(t, ns) for t in topics.STEP_TOPICS}
+    if namespace is None:
+        taken = {n for n in names.values() if n in bag_topics}
+        for t in topics.STEP_TOPICS:
+            if names[t.key] in bag_topics:
+                continue
+            found = _by_suffix(t, bag_topics, taken)
+            if found is not None:
+                warnings.append(f'{names[t.key]} missing: {found} (the one {t.type} named '
+                                f'.../{t.name}) read in its place')
+                names[t.key] = found
+                taken.add(found)
+    return ns, names
+
+
 def _run_grid(parameters: dict | None) -> tuple[float, int | None]:
     """(dt, last step) from the stored parameters; (0.01, None) without them."""
     p = parameters or {}
@@ -266,14 +329,17 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
              time_step: float | None = None, last_step: int | None = None) -> records.RunRecord:
     """Read a bag of the graph into a ``RunRecord`` of the run's own step sequence.
 
-    ``namespace`` defaults to the one found in the bag (the prefix of its ``odometry`` topic).
+    ``namespace`` defaults to the recorder's (stored with its topic names, see the module
+    docstring) or to the one found in the bag (the prefix of its ``odometry`` topic).
     The step grid comes from the stored parameters (``time_step``, ``duration``) unless given;
     a bag without them is read on the 0.01 s grid up to its last step.  Stamps are ``k dt``,
     rows the topics' named step types.  ``record.meta`` holds ``parameters``, ``run`` and
     ``recorder`` (custom data, when present), ``path``, ``name``, ``namespace``, ``storage``,
-    ``message_counts``, ``truncated``, ``warnings``, ``time_step``, ``last_step`` and
-    ``completeness`` (``Completeness.as_dict``).  A truncated MCAP file raises ``BagError``
-    unless ``recover`` is true.
+    ``message_counts``, ``truncated``, ``warnings``, ``time_step``, ``last_step``,
+    ``topics`` (step topic key -> the name read), ``absent_topics`` (the sorted names of the
+    optional topics without any message: left out of the completeness check, their rows empty)
+    and ``completeness`` (``Completeness.as_dict``).  A truncated MCAP file raises
+    ``BagError`` unless ``recover`` is true.
     """
     path = Path(path)
     src = _open_source(path, recover)
@@ -283,17 +349,20 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
     dt = time_step or dt
     last = last_step if last_step is not None else stored_last
     try:
-        ns = _detect_namespace(src.topics, namespace)
+        ns, names = _topic_names(src.topics, src.custom, namespace, warnings)
+        optional = {names[t.key] for t in graph.optional_topics()}
         wanted: dict[str, topics.Topic] = {}
         stand_ins: dict[str, str] = {}
         for topic in topics.STEP_TOPICS:
-            name = topics.resolved(topic, ns)
+            name = names[topic.key]
             if name not in src.topics and topic in topics.STAND_INS:
                 stand = topics.STAND_INS[topic]
                 stand_ins[topic.key] = stand.key
                 warnings.append(f'{name} missing (a bag from before it existed): '
-                                f'{topics.resolved(stand, ns)} stands in for it')
+                                f'{names[stand.key]} stands in for it')
                 continue
+            if name not in src.topics and name in optional:
+                continue                      # absent (below)
             if name not in src.topics:
                 raise BagError(f'required topic {name} missing (bag from another robot?)')
             if src.topics[name] != topic.type:
@@ -324,7 +393,8 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
         last = max(s.next for s in sequences.values()) - 1
         warnings.append(f'no run parameters in the bag: assumed dt = {dt:g} s and the last '
                         f'step {last} seen')
-    report = completeness(sequences, last)
+    absent = absent_topics(sequences, optional)
+    report = completeness({n: s for n, s in sequences.items() if n not in absent}, last)
     for name, counts in report.skipped.items():
         if counts:
             what = ', '.join(f'{n} {reason}' for reason, n in sorted(counts.items()))
@@ -333,7 +403,7 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
         'path': str(path), 'name': path.stem if path.is_file() else path.name,
         'namespace': ns, 'storage': src.storage, 'message_counts': dict(src.counts),
         'truncated': src.truncated, 'warnings': warnings, 'time_step': dt, 'last_step': last,
-        'completeness': report.as_dict(),
+        'topics': names, 'absent_topics': absent, 'completeness': report.as_dict(),
     }
     if parameters is not None:
         meta['parameters'] = parameters

@@ -6,7 +6,9 @@ tools can open it), and custom-data entries written by the recorder:
 
 * ``quad_eso_mpc.parameters``: JSON object, the resolved flat parameter dict of the run;
 * ``quad_eso_mpc.run``: JSON object, wall_time, scenario, seed, parameter_hash, ...;
-* ``quad_eso_mpc.recorder``: what the recorder itself measured.
+* ``quad_eso_mpc.recorder``: what the recorder itself measured;
+* ``quad_eso_mpc.topics``: JSON object ``{namespace, topics: {key: name}}``, the names the
+  recorder resolved (remaps included) for each topic key, set when it opens the bag.
 
 Like rosbag2 Jazzy's bags, each topic carries the QoS its publishers offer
 (``offered_qos_profiles``, in metadata.yaml and in the MCAP channel metadata, see
@@ -28,6 +30,7 @@ from quad_common.hashing import plain
 PARAMETERS_KEY = 'quad_eso_mpc.parameters'
 RUN_KEY = 'quad_eso_mpc.run'
 RECORDER_KEY = 'quad_eso_mpc.recorder'
+TOPICS_KEY = 'quad_eso_mpc.topics'
 
 
 #: What rosbag2 writes as ``ros_distro`` (the rosbags library writes 'rosbags').

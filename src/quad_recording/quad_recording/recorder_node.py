@@ -59,7 +59,7 @@ from quad_ros.qos import ACK_EVERY, announcement_qos
 from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
 from quad_ros.sinks import sink_qos
 
-from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError, BagWriter
+from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, TOPICS_KEY, BagError, BagWriter
 from .offered_qos import offered_qos
 from .tf_frames import RecorderFrames
 
@@ -108,6 +108,9 @@ class RecorderNode(Node):
             self.writer.add_topic(name, topic.type, qos=offered_qos(topic))
             if topic.per_step or topic is topics.CLOCK:
                 self.sequences[name] = StepSequence()
+        # the names resolved here (remaps included), so the reader finds the topics
+        self.writer.set_custom_data(TOPICS_KEY, {'namespace': self.get_namespace(), 'topics': {
+            t.key: name for name, t in self._names.items()}})
         self.set_stop_after(self.params['stop_after'])
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
                           if t in graph.required_topics()}

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Container, Iterable, Mapping
 
 import numpy as np
 
@@ -119,22 +119,34 @@ def make_messages(k: int, skip: Iterable[str] = (), labels: dict[str, list[str]]
 def write_synthetic_bag(path: Path, steps: int = STEPS, *, storage: str = 'mcap',
                         namespace: str = 'quad', skip: Iterable[str] = (),
                         params: dict | None = SYNTH_PARAMS, run: dict | None = SYNTH_RUN,
-                        labels: dict[str, list[str]] | None = None, close: bool = True):
-    """Write a bag of ``steps`` synthetic steps; returns the (closed) BagWriter."""
+                        labels: dict[str, list[str]] | None = None, close: bool = True,
+                        omit: Mapping[str, Container[int]] | None = None,
+                        names: Mapping[str, str] | None = None, store_names: bool = False):
+    """Write a bag of ``steps`` synthetic steps; returns the (closed) BagWriter.
+
+    ``skip``: topic keys left out (no channel); ``omit``: per key, the steps not written (all
+    of them: a channel without messages, as the recorder leaves a topic nobody published);
+    ``names``: per key, the name in the bag (default: resolved under ``namespace``);
+    ``store_names``: store the names as the recorder does (custom data ``TOPICS_KEY``)."""
     from rclpy.serialization import serialize_message
 
-    from .bag_writer import PARAMETERS_KEY, RUN_KEY, BagWriter
+    from .bag_writer import PARAMETERS_KEY, RUN_KEY, TOPICS_KEY, BagWriter
 
     skip = tuple(skip)
+    omit = omit or {}
+    bag_names = {t.key: (names or {}).get(t.key, topics.resolved(t, namespace))
+                 for t in topics.ALL if t.key not in skip}
     w = BagWriter(path, storage)
     for topic in topics.ALL:
         if topic.key in skip:
             continue
-        w.add_topic(topics.resolved(topic, namespace), topic.type)
+        w.add_topic(bag_names[topic.key], topic.type)
+    if store_names:
+        w.set_custom_data(TOPICS_KEY, {'namespace': '/' + namespace, 'topics': bag_names})
     for k in range(steps):
         for name, msg in make_messages(k, skip, labels).items():
-            topic = topics.CLOCK if name == 'clock' else topics.BY_KEY[name]
-            w.write(topics.resolved(topic, namespace), stamp_ns(k), serialize_message(msg))
+            if k not in omit.get(name, ()):
+                w.write(bag_names[name], stamp_ns(k), serialize_message(msg))
     if params is not None:
         params = {'duration': round((steps - 1) * DT, 9), **params}
         w.set_custom_data(PARAMETERS_KEY, json.dumps(params))

@@ -366,3 +366,86 @@ def test_a_copy_sent_ahead_is_superseded_by_the_runs_own(tmp_path):
     assert_records_equal(rec, expected_record())
     check_complete(rec)
     assert rec.meta['completeness']['skipped'][odo] == {'superseded': 1}
+
+
+# ---- the recorder's topic names (issue 22 item 7) ---------------------------------------------
+
+#: A recorder started with ``-r odometry:=est_odom -r reference:=/elsewhere/ref``.
+REMAPPED = {'odometry': '/quad/est_odom', 'reference': '/elsewhere/ref'}
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_the_names_the_recorder_stored_are_read(tmp_path, storage):
+    path = tmp_path / 'bag'
+    write_synthetic_bag(path, storage=storage, names=REMAPPED, store_names=True)
+    rec = read_bag(path)
+    assert_records_equal(rec, expected_record(), steps=STEPS)
+    check_complete(rec)
+    assert rec.meta['warnings'] == [] and rec.meta['namespace'] == 'quad'
+    assert rec.meta['topics']['odometry'] == '/quad/est_odom'
+    assert rec.meta['topics']['reference'] == '/elsewhere/ref'
+    assert rec.meta['topics']['control'] == '/quad/control'
+    # without the stored names nothing says where the odometry went: refused, as before
+    write_synthetic_bag(tmp_path / 'unnamed', storage=storage, names=REMAPPED)
+    with pytest.raises(BagError, match="required topic 'odometry'"):
+        read_bag(tmp_path / 'unnamed')
+
+
+def test_a_bag_without_names_falls_back_to_type_and_name_suffix(tmp_path):
+    path = tmp_path / 'bag'
+    write_synthetic_bag(path, names={'reference': '/elsewhere/reference'})
+    rec = read_bag(path)
+    assert_records_equal(rec, expected_record(), steps=STEPS)
+    assert rec.meta['warnings'] == ['/quad/reference missing: /elsewhere/reference (the one '
+                                    'std_msgs/msg/Float64MultiArray named .../reference) read '
+                                    'in its place']
+    # two candidates: no guess
+    path = tmp_path / 'two'
+    w = write_synthetic_bag(path, names={'reference': '/a/reference'}, close=False)
+    w.add_topic('/b/reference', topics.REFERENCE.type)
+    w.close()
+    with pytest.raises(BagError, match='^required topic /quad/reference missing'):
+        read_bag(path)
+    # an explicit namespace is not second-guessed
+    with pytest.raises(BagError, match='^required topic /quad/reference missing'):
+        read_bag(tmp_path / 'bag', namespace='quad')
+
+
+# ---- optional topics without any message (issue 22 item 1) -----------------------------------
+
+@pytest.mark.parametrize('how', ['no channel', 'no message'])
+def test_an_optional_topic_without_messages_is_absent_not_a_gap(tmp_path, how):
+    path = tmp_path / 'bag'
+    if how == 'no channel':
+        write_synthetic_bag(path, skip=('attitude_observer',))
+    else:
+        write_synthetic_bag(path, omit={'attitude_observer': range(STEPS)})
+    rec = read_bag(path)
+    check_complete(rec)
+    assert rec.meta['absent_topics'] == ['/quad/attitude_observer']
+    assert rec.meta['completeness']['complete'] is True
+    assert rec.data['attitude_observer'].shape == (0, 9)
+    assert len(rec.data['position_observer']) == STEPS
+    assert not np.isnan(rec.data['position_observer']).any()
+
+
+def test_a_published_optional_topic_with_a_gap_and_a_silent_required_one_stay_incomplete(
+        tmp_path):
+    path = tmp_path / 'gap'
+    write_synthetic_bag(path, omit={'attitude_observer': range(10, 20)})
+    rec = read_bag(path)
+    assert rec.meta['absent_topics'] == []
+    with pytest.raises(IncompleteRun) as exc:
+        check_complete(rec)
+    assert _one_line(exc.value).endswith('/quad/attitude_observer: missing steps 10-19')
+    path = tmp_path / 'silent'
+    write_synthetic_bag(path, omit={'control': range(STEPS)})
+    rec = read_bag(path)
+    assert rec.meta['absent_topics'] == []
+    with pytest.raises(IncompleteRun) as exc:
+        check_complete(rec)
+    assert _one_line(exc.value).endswith('/quad/control: missing steps 0-49')
+    # a required topic without a channel is refused as before
+    write_synthetic_bag(tmp_path / 'nochannel', skip=('wind_wrench',))
+    with pytest.raises(BagError, match='^required topic /quad/wind_wrench missing'):
+        read_bag(tmp_path / 'nochannel')

@@ -6,7 +6,8 @@
 # the bag path, the run metadata and stop_after) into out/compose/, replacing an earlier
 # compose run there (--force); then every node starts from those files.  Each node exits 0
 # at the end of the run (the recorder once the bag is complete), so `up` returns then.
-# Analyse the bag afterwards: quad-analyze out/compose/bag.
+# Analyse the bag afterwards: quad-analyze out/compose/bag --out out/compose/analysis (add
+# --force to replace the analysis of an earlier compose run).
 x-node: &node
   image: quad-eso-mpc
   network_mode: host

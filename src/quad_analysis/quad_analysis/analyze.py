@@ -1,6 +1,6 @@
 """``quad-analyze``: figures and metrics of recorded runs.
 
-    quad-analyze BAG [BAG ...] --out DIR [--svg] [--animate] [--names a,b] [--recover]
+    quad-analyze BAG [BAG ...] --out DIR [--svg] [--animate] [--names a,b] [--recover] [--force]
 
 For each bag: read it (``bag.read_bag``), take the run's parameters from the bag (custom data
 ``quad_eso_mpc.parameters``; missing ones fall back to the defaults of
@@ -11,13 +11,17 @@ topic the bag has no message of (the observers' estimates, when a replacement no
 none) is named on one line; metrics.json lists it in ``absent_topics`` and the metrics that
 need it are null.
 
+An earlier analysis in DIR (or in a run's sub-folder) is never overwritten: its files are
+named and nothing is written, unless ``--force``, which removes them once the bags are read.
+
 Exit status: 0 on success, 1 for a bag that does not hold one complete run (unless
-``--allow-partial``), 2 for an unreadable bag or bad arguments (one line on stderr,
-``quad-analyze: error: ...``, no traceback).
+``--allow-partial``), 2 for an unreadable bag, bad arguments or an earlier analysis in DIR
+(one line on stderr, ``quad-analyze: error: ...``, no traceback).
 """
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 from pathlib import Path
@@ -29,6 +33,9 @@ from quad_recording.bag_reader import BagError, IncompleteRun, check_complete, r
 from .metrics import compute_metrics, null_for_absent, write_comparison, write_metrics
 
 PROG = 'quad-analyze'
+#: What an analysis writes into a folder besides its figures (``fig*.png`` / ``fig*.svg``).
+RESULT_FILES = ('metrics.json', 'metrics.md', 'comparison.json', 'comparison.md',
+                'animation.gif')
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
                    '(metrics.json then says "partial": true and lists the missing steps) '
                    'instead of refusing it')
     p.add_argument('--no-figures', action='store_true', help='metrics only')
+    p.add_argument('--force', action='store_true',
+                   help='replace an earlier analysis in --out (its metrics, comparison, '
+                   'figures and animation are removed) instead of refusing')
     return p
 
 
@@ -84,6 +94,20 @@ def _default_name(path: Path) -> str:
     if name == 'bag' and path.parent.name:
         return path.parent.name
     return name or 'run'
+
+
+def earlier_analysis(out: Path, names: Sequence[str]) -> list[Path]:
+    """Files of an earlier analysis that this one would overwrite or leave mixed with its
+    own: ``RESULT_FILES`` and figures in ``out`` and, for several runs, in their sub-folders."""
+    folders = [out] + ([out / _safe(n) for n in names] if len(names) > 1 else [])
+    found: list[Path] = []
+    for folder in folders:
+        if not folder.is_dir():
+            continue
+        found += [folder / n for n in RESULT_FILES if os.path.lexists(folder / n)]
+        found += sorted(f for f in folder.iterdir()
+                        if f.name.startswith('fig') and f.suffix in ('.png', '.svg'))
+    return found
 
 
 def absent_line(name: str, record: Any) -> str | None:
@@ -141,6 +165,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 2
     out = Path(args.out)
     fmt = 'svg' if args.svg else 'png'
+    earlier = earlier_analysis(out, names)
+    if earlier and not args.force:
+        shown = ', '.join(str(f.relative_to(out)) for f in earlier)
+        print(f'{PROG}: error: {out} holds an earlier analysis ({shown}); choose another '
+              '--out or give --force', file=sys.stderr)
+        return exit_codes.BAD_INPUT
 
     try:
         loaded = []
@@ -162,6 +192,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exit_codes.BAD_INPUT
 
     try:
+        for f in earlier:            # --force: the bags are read, the earlier analysis goes
+            f.unlink()
         from . import figures  # matplotlib only when needed
         several = len(loaded) > 1
         results = []

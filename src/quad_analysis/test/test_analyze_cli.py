@@ -3,8 +3,8 @@
 Bad bags (missing, empty, truncated, not a bag) exit 2; a bag that does not hold exactly one
 complete run exits 1 naming the topics and missing steps, unless ``--allow-partial``, which
 marks metrics.json ``partial`` with the ranges.  An optional topic without any message is
-absent, not a gap (``absent_topics``).  The last tests run the console script as a user
-types it.
+absent, not a gap (``absent_topics``).  An earlier analysis in --out is refused (exit 2)
+unless ``--force``.  The last tests run the console script as a user types it.
 """
 from __future__ import annotations
 
@@ -123,3 +123,43 @@ def test_a_gap_or_a_silent_required_topic_is_still_an_error(tmp_path, omit, name
     assert res.returncode == 1, res.stderr
     assert named in _error_line(res)
     assert not (tmp_path / 'out').exists()
+
+
+def _files(folder: Path) -> dict[str, tuple[bytes, int]]:
+    return {str(p.relative_to(folder)): (p.read_bytes(), p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob('*')) if p.is_file()}
+
+
+def test_an_earlier_analysis_is_not_overwritten_without_force(synthetic_bag, tmp_path):
+    out = tmp_path / 'out'
+    assert _run(synthetic_bag, '--out', out, '--svg').returncode == 0
+    before = _files(out)
+    res = _run(synthetic_bag, '--out', out)
+    assert res.returncode == 2
+    line = _error_line(res)
+    assert line.startswith(f'quad-analyze: error: {out} holds an earlier analysis (')
+    assert 'metrics.json' in line and 'metrics.md' in line and 'fig5_wind.svg' in line, line
+    assert '--force' in line and res.stdout == ''
+    assert _files(out) == before, 'a refused analysis changed the folder'
+    # --force: replaced, the earlier SVG figures removed (not left mixed with the new PNGs)
+    res = _run(synthetic_bag, '--out', out, '--force')
+    assert res.returncode == 0, res.stderr
+    assert (out / 'fig5_wind.png').exists() and not list(out.glob('*.svg'))
+    # an unreadable bag with --force leaves the earlier analysis alone
+    res = _run(tmp_path / 'nope', '--out', out, '--force')
+    assert res.returncode == 2 and (out / 'metrics.json').exists()
+
+
+def test_an_earlier_analysis_in_a_runs_sub_folder_is_named(synthetic_bag, tmp_path):
+    out = tmp_path / 'out'
+    (out / 'b').mkdir(parents=True)
+    (out / 'b' / 'metrics.json').write_text('{}\n')
+    (out / 'notes.txt').write_text('mine\n')     # not an analysis file: no objection to it
+    res = _run(synthetic_bag, synthetic_bag, '--names', 'a,b', '--out', out, '--no-figures')
+    assert res.returncode == 2
+    assert f'{out} holds an earlier analysis (b/metrics.json)' in _error_line(res)
+    res = _run(synthetic_bag, synthetic_bag, '--names', 'a,b', '--out', out, '--no-figures',
+               '--force')
+    assert res.returncode == 0, res.stderr
+    assert json.loads((out / 'b' / 'metrics.json').read_text())['run_name'] == 'b'
+    assert (out / 'notes.txt').read_text() == 'mine\n' and (out / 'comparison.md').exists()

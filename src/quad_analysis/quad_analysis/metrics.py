@@ -398,8 +398,8 @@ def _defaulted(c: RunContext) -> list[str]:
 
 
 @metric('absent_topics', '', 'optional topics (the observers\' estimates) of which the run '
-        'has no message, e.g. from a replacement node that publishes none: the metrics that '
-        'need them (NEEDS) are null')
+        'has no message, e.g. from a replacement node that publishes none: the observer '
+        'metrics that need them are null')
 def _absent_topics(c: RunContext) -> list[str]:
     return sorted(c.record.meta.get('absent_topics') or [])
 

@@ -616,6 +616,9 @@ def _collector_record(collector: Any, failure: str | None) -> RunRecord:
     rec = collector.record()
     report = collector.report(step - 1 if step else None)
     rec.meta['completeness'] = report.as_dict()
+    # the metric of that name reads it: resolved names, as the bag reader gives them
+    rec.meta['absent_topics'] = sorted(topics.resolved(topics.BY_KEY[key])
+                                       for key in report.absent)
     return rec
 
 
@@ -1103,7 +1106,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             metrics.update(partial_fields(rec))
             # optional topics (observer states) a replacement node did not publish
             report = rec.meta.get('completeness') or {}
-            metrics['absent_topics'] = list(report.get('absent', []))
             metrics['sync'] = params['plant']['sync']
             if 'free_running_skipped' in report:
                 metrics['free_running_skipped'] = report['free_running_skipped']

@@ -19,7 +19,8 @@ exactly the steps ``0..last`` once, or a one-line reason naming the topics and s
 An *optional* topic (one only sinks read: the observers' estimates) that was never published
 is *absent*, listed as such and not a gap: a user's replacement node need not publish it.
 Once published, a gap in it is an error like any other.  ``waited`` says which sequences a
-sink holds its acknowledgement and its end for.  No ROS import.
+sink holds its acknowledgement and its end for; ``absent_topics`` names the optional topics
+that saw no message at all (the bag reader).  No ROS import.
 """
 from __future__ import annotations
 
@@ -123,6 +124,11 @@ class StepSequence:
         """Count a message that could not even be read as a step (malformed, off the grid)."""
         self.skipped[reason] += 1
 
+    @property
+    def seen(self) -> int:
+        """Messages offered or rejected so far, whatever became of them (0: none arrived)."""
+        return self.accepted + sum(self.skipped.values()) + len(self.ahead)
+
     def missing(self, last_step: int) -> list[int]:
         """Steps of ``0..last_step`` not in the sequence."""
         out = [k for a, b in self.gaps for k in range(a, min(b, last_step) + 1)]
@@ -158,6 +164,13 @@ class Completeness:
                 'missing': dict(self.missing), 'conflicts': dict(self.conflicts),
                 'skipped': {t: dict(c) for t, c in self.skipped.items() if c},
                 'absent': list(self.absent)}
+
+
+def absent_topics(sequences: Mapping[str, StepSequence], optional: Iterable[str]) -> list[str]:
+    """The topics of ``optional`` (names of ``graph.optional_topics``) of which not one message
+    arrived, sorted: absent from the run (a replacement node publishes none), not a gap.  A
+    topic without a sequence (not subscribed, not in the bag) is absent too."""
+    return sorted(n for n in set(optional) if n not in sequences or not sequences[n].seen)
 
 
 def never_published(seq: StepSequence) -> bool:

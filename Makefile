@@ -11,7 +11,8 @@ SEED ?= 1
 .PHONY: setup demo test test-fast lint bench study clean help
 
 help:
-	@echo "make setup   create .venv and install the packages (editable) and dependencies"
+	@echo "make setup   create .venv and install the packages (editable) and dependencies,"
+	@echo "             build tf2_msgs (ros2_ws/interfaces) into it"
 	@echo "make demo    paper scenario through the multi-process graph: bag, figures, metrics in $(DEMO_OUT)"
 	@echo "make test    all tests (unit, closed loop, graph, colcon, hadolint)"
 	@echo "make test-fast  tests without ROS graphs and slow ones"
@@ -21,11 +22,16 @@ help:
 	@echo "make study   study of 5 controllers under noise and drag (quad-sweep, 2400 runs, resumable):"
 	@echo "             results/study.parquet, docs/study.md, docs/figures/study_*.png"
 
-$(VENV)/.installed: requirements.txt $(foreach p,$(PACKAGES),$(p)/setup.py)
+# ros2_ws/interfaces: tf2_msgs built from source (no wheel; docs/tf2_msgs.md), about 15 s
+INTERFACES := ros2_ws/interfaces/requirements.txt scripts/build_interfaces.sh \
+	$(wildcard ros2_ws/interfaces/*/CMakeLists.txt ros2_ws/interfaces/*/package.xml ros2_ws/interfaces/*/msg/*.msg)
+
+$(VENV)/.installed: requirements.txt $(INTERFACES) $(foreach p,$(PACKAGES),$(p)/setup.py)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps $(foreach p,$(PACKAGES),-e $(p))
+	scripts/build_interfaces.sh $(VENV)
 	touch $@
 
 setup: $(VENV)/.installed

@@ -8,6 +8,11 @@ tools can open it), and custom-data entries written by the recorder:
 * ``quad_eso_mpc.run``: JSON object, wall_time, scenario, seed, parameter_hash, ...;
 * ``quad_eso_mpc.recorder``: what the recorder itself measured.
 
+The first two are also written at open (:meth:`BagWriter.write_run_metadata`), in an MCAP
+Metadata record named ``quad_eso_mpc``, so the bag of a killed recorder still holds the run's
+parameters.  The MCAP file itself is written by :mod:`quad_recording.mcap_storage`: chunk,
+data-section and summary CRCs, chunks of at most 1 s of simulated time, flushed as they close.
+
 Like rosbag2 Jazzy's bags, each topic carries the QoS its publishers offer
 (``offered_qos_profiles``, in metadata.yaml and in the MCAP channel metadata, see
 :func:`qos_profiles`), so ``ros2 bag play`` offers the same reliability, durability, deadline
@@ -17,6 +22,7 @@ Every problem with a bag is a :class:`BagError` with a one-line message.
 """
 from __future__ import annotations
 
+import functools
 import json
 import re
 import threading
@@ -28,6 +34,8 @@ from quad_common.hashing import plain
 PARAMETERS_KEY = 'quad_eso_mpc.parameters'
 RUN_KEY = 'quad_eso_mpc.run'
 RECORDER_KEY = 'quad_eso_mpc.recorder'
+#: Name of the MCAP Metadata record written at open (custom data known at the start).
+RUN_METADATA = 'quad_eso_mpc'
 
 
 #: What rosbag2 writes as ``ros_distro`` (the rosbags library writes 'rosbags').
@@ -174,6 +182,18 @@ def _with_distro(text: str, indent: str) -> str:
     return text if indent else text.strip()
 
 
+@functools.lru_cache(maxsize=None)
+def _writer_class() -> Any:
+    """rosbags' ``Writer`` with :class:`quad_recording.mcap_storage.McapStorage` for MCAP."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from .mcap_storage import McapStorage
+
+    class _Writer(Writer):
+        STORAGE_PLUGINS = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: McapStorage}
+    return _Writer
+
+
 def _storage_plugin(storage: Any):
     from rosbags.rosbag2 import StoragePlugin
     if isinstance(storage, StoragePlugin):
@@ -195,7 +215,7 @@ class BagWriter:
     """
 
     def __init__(self, path: str | Path, storage: Any = 'mcap', *, typestore: Any = None) -> None:
-        from rosbags.rosbag2 import Writer, WriterError
+        from rosbags.rosbag2 import WriterError
         from rosbags.typesys import Stores, get_typestore
 
         self.path = Path(path)
@@ -205,7 +225,8 @@ class BagWriter:
         self.counts: dict[str, int] = {}
         self._closed = False
         try:
-            self._writer = Writer(self.path, version=9, storage_plugin=_storage_plugin(storage))
+            self._writer = _writer_class()(self.path, version=9,
+                                           storage_plugin=_storage_plugin(storage))
             self._writer.open()
         except WriterError as err:
             raise BagError(f'cannot create bag {self.path}: {err}') from None
@@ -267,6 +288,19 @@ class BagWriter:
         with self._lock:
             self._check_open()
             self._writer.set_custom_data(key, value)
+
+    def write_run_metadata(self, custom: Mapping[str, str]) -> bool:
+        """Write custom-data entries into the bag now, as the MCAP Metadata record
+        ``quad_eso_mpc`` (flushed to the file): what a reader of a killed writer's bag takes
+        when the closing custom data is missing.  False for sqlite3 (nothing written: its
+        metadata table is written at close only)."""
+        with self._lock:
+            self._check_open()
+            write = getattr(self._writer.storage, 'write_metadata', None)
+            if write is None:
+                return False
+            write(RUN_METADATA, {str(k): str(v) for k, v in custom.items()})
+            return True
 
     def close(self) -> None:
         """Flush and close (idempotent): writes the MCAP summary and metadata.yaml, both (and

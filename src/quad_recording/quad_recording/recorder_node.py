@@ -90,6 +90,9 @@ class RecorderNode(Node):
             self.get_logger().fatal(str(err))
             raise InvalidParametersExit(f'{self.get_name()}: {err}') from None
         self.bag_path = str(self.writer.path)
+        # the run's parameters in the bag from its start (a killed recorder's bag keeps them)
+        self.writer.write_run_metadata({custom: self.params[key] for key, custom in (
+            ('metadata_json', PARAMETERS_KEY), ('run_json', RUN_KEY)) if self.params[key]})
         self.dt = self.params['time_step']
         self._closed = False
         self._bad: dict[str, int] = {}

@@ -119,14 +119,23 @@ def make_messages(k: int, skip: Iterable[str] = (), labels: dict[str, list[str]]
 def write_synthetic_bag(path: Path, steps: int = STEPS, *, storage: str = 'mcap',
                         namespace: str = 'quad', skip: Iterable[str] = (),
                         params: dict | None = SYNTH_PARAMS, run: dict | None = SYNTH_RUN,
-                        labels: dict[str, list[str]] | None = None, close: bool = True):
-    """Write a bag of ``steps`` synthetic steps; returns the (closed) BagWriter."""
+                        labels: dict[str, list[str]] | None = None, close: bool = True,
+                        params_at_open: bool = False):
+    """Write a bag of ``steps`` synthetic steps; returns the (closed) BagWriter.
+
+    ``params_at_open``: also store ``params`` and ``run`` when the bag is opened, as the
+    recorder does (``BagWriter.write_run_metadata``); they are stored at close either way.
+    """
     from rclpy.serialization import serialize_message
 
     from .bag_writer import PARAMETERS_KEY, RUN_KEY, BagWriter
 
     skip = tuple(skip)
     w = BagWriter(path, storage)
+    full = None if params is None else {'duration': round((steps - 1) * DT, 9), **params}
+    if params_at_open:
+        w.write_run_metadata({key: json.dumps(value) for key, value in
+                              ((PARAMETERS_KEY, full), (RUN_KEY, run)) if value is not None})
     for topic in topics.ALL:
         if topic.key in skip:
             continue
@@ -135,9 +144,8 @@ def write_synthetic_bag(path: Path, steps: int = STEPS, *, storage: str = 'mcap'
         for name, msg in make_messages(k, skip, labels).items():
             topic = topics.CLOCK if name == 'clock' else topics.BY_KEY[name]
             w.write(topics.resolved(topic, namespace), stamp_ns(k), serialize_message(msg))
-    if params is not None:
-        params = {'duration': round((steps - 1) * DT, 9), **params}
-        w.set_custom_data(PARAMETERS_KEY, json.dumps(params))
+    if full is not None:
+        w.set_custom_data(PARAMETERS_KEY, json.dumps(full))
     if run is not None:
         w.set_custom_data(RUN_KEY, json.dumps(run))
     if close:

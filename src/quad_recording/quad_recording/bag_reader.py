@@ -26,8 +26,8 @@ from quad_common.layouts import MessageError
 from quad_common.steps import Completeness, StepSequence, completeness
 from quad_ros import codecs
 
-from . import mcap_salvage
-from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError
+from . import mcap_integrity, mcap_salvage
+from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, RUN_METADATA, BagError
 
 Messages = Callable[[set[str]], Iterator[tuple[str, int, bytes]]]
 
@@ -52,6 +52,7 @@ class _Source:
     messages: Messages                    # wanted topics -> (topic, t_ns, raw) in write order
     close: Callable[[], None] = lambda: None
     warnings: list[str] = field(default_factory=list)
+    bad_chunks: list[str] = field(default_factory=list)   # dropped by recover (one line each)
 
 
 def _custom_from_metadata_text(text: str) -> dict[str, str]:
@@ -83,7 +84,10 @@ def _open_mcap(path: Path) -> _Source:
         custom: dict[str, str] = {}
         for meta in reader.iter_metadata():
             if meta.name == 'rosbag2' and 'serialized_metadata' in meta.metadata:
-                custom = _custom_from_metadata_text(meta.metadata['serialized_metadata'])
+                custom = {**custom, **_custom_from_metadata_text(
+                    meta.metadata['serialized_metadata'])}
+            elif meta.name == RUN_METADATA:   # written at open; the values at close win
+                custom = {**meta.metadata, **custom}
     except BagError:
         handle.close()
         raise
@@ -144,9 +148,14 @@ def _open_sqlite(db: Path) -> _Source:
                    con.close)
 
 
-def _open_salvaged(mcap_path: Path, recover: bool, custom: dict[str, str]) -> _Source:
-    """The complete messages of a truncated MCAP file (only with ``recover``)."""
-    scan = mcap_salvage.scan_mcap(mcap_path)
+def _open_salvaged(mcap_path: Path, recover: bool, custom: dict[str, str],
+                   integrity: mcap_integrity.Integrity | None = None) -> _Source:
+    """The complete messages of a truncated MCAP file, or the sound chunks of a corrupt one
+    (``integrity`` says what is wrong); only with ``recover``."""
+    if integrity is not None and not recover:
+        raise BagError(f'corrupt bag: {mcap_path.name}: {integrity.line()} (keep the sound '
+                       'chunks with recover=True / quad-analyze --recover)')
+    scan = mcap_salvage.scan_mcap(mcap_path, integrity.chunks if integrity else None)
     if scan.stop_reason.startswith('not an MCAP'):
         raise BagError(f'not a bag: {mcap_path} is not an MCAP file')
     n = len(scan.messages)
@@ -164,6 +173,7 @@ def _open_salvaged(mcap_path: Path, recover: bool, custom: dict[str, str]) -> _S
     if not custom:
         text = scan.metadata.get('rosbag2', {}).get('serialized_metadata')
         custom = _custom_from_metadata_text(text) if text else {}
+    custom = {**scan.metadata.get(RUN_METADATA, {}), **custom}  # written at open
 
     def messages(wanted: set[str]) -> Iterator[tuple[str, int, bytes]]:
         for cid, t_ns, raw in scan.messages:
@@ -171,10 +181,21 @@ def _open_salvaged(mcap_path: Path, recover: bool, custom: dict[str, str]) -> _S
             if topic in wanted:
                 yield topic, t_ns, raw
 
-    src = _Source({t: ty for t, ty in chans.values()}, counts, custom, 'mcap', True, messages)
-    src.warnings.append(f'truncated bag (writer did not close it): {what}; analysing the '
-                        'recovered messages only')
+    src = _Source({t: ty for t, ty in chans.values()}, counts, custom, 'mcap',
+                  not scan.complete, messages, bad_chunks=list(scan.bad_chunks))
+    src.warnings += [f'corrupt bag: {mcap_path.name}: {b}' for b in scan.bad_chunks]
+    if not scan.complete:
+        src.warnings.append(f'truncated bag (writer did not close it): {what}; analysing the '
+                            'recovered messages only')
     return src
+
+
+def _open_checked(path: Path, recover: bool, custom: dict[str, str]) -> _Source:
+    """A complete MCAP file whose CRCs are checked first (``mcap_integrity``)."""
+    integrity = mcap_integrity.check_mcap(path)
+    if integrity.sound:
+        return _open_mcap(path)
+    return _open_salvaged(path, recover, custom, integrity)
 
 
 def _open_source(path: Path, recover: bool) -> _Source:
@@ -202,7 +223,7 @@ def _open_source(path: Path, recover: bool) -> _Source:
         elif not mcap_salvage.has_footer(f):
             return _open_salvaged(f, recover, custom)
         else:
-            src = _open_mcap(f)
+            src = _open_checked(f, recover, custom)
         src.custom = {**src.custom, **custom}
         if not meta_path.exists():
             src.warnings.append(f'{path} has no metadata.yaml (the writer did not finish); '
@@ -213,7 +234,7 @@ def _open_source(path: Path, recover: bool) -> _Source:
             raise BagError(f'empty bag: {path} is an empty file')
         if not mcap_salvage.has_footer(path):
             return _open_salvaged(path, recover, {})
-        return _open_mcap(path)
+        return _open_checked(path, recover, {})
     if path.suffix == '.db3':
         return _open_sqlite(path)
     raise BagError(f'not a bag: {path} (expected a rosbag2 folder, an .mcap or a .db3 file)')
@@ -332,7 +353,8 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
     meta: dict[str, Any] = {
         'path': str(path), 'name': path.stem if path.is_file() else path.name,
         'namespace': ns, 'storage': src.storage, 'message_counts': dict(src.counts),
-        'truncated': src.truncated, 'warnings': warnings, 'time_step': dt, 'last_step': last,
+        'truncated': src.truncated, 'bad_chunks': src.bad_chunks, 'warnings': warnings,
+        'time_step': dt, 'last_step': last,
         'completeness': report.as_dict(),
     }
     if parameters is not None:

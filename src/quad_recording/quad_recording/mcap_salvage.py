@@ -1,15 +1,21 @@
-"""Salvage of truncated MCAP files: a record-by-record scan that keeps every complete message.
+"""Salvage of truncated or corrupt MCAP files: a record-by-record scan that keeps every
+complete message of every sound chunk.
 
 A recorder that is killed leaves an MCAP file without its summary and footer, often cut inside
 a chunk.  The ``mcap`` library reads complete files (``bag_reader`` uses it) and a stream
 reader stops at the first cut chunk; this scanner also recovers the complete messages inside
 a partly written uncompressed chunk, which is where the last seconds of a killed run are.
-Format: the MCAP specification (https://mcap.dev/spec), records = opcode u8, length u64,
-body; little endian.
+A chunk whose ``uncompressed_crc`` (when not 0) does not match its records is dropped whole
+and named in ``McapScan.bad_chunks``; given the chunk ranges of a sound summary
+(``mcap_integrity``), a corrupt record header does not end the scan: it resumes at the next
+chunk.  Format: the MCAP specification (https://mcap.dev/spec), records = opcode u8,
+length u64, body; little endian.
 """
 from __future__ import annotations
 
+import bisect
 import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +30,9 @@ class McapScan:
     channels: dict[int, tuple[str, int]] = field(default_factory=dict)      # id: topic, schema
     messages: list[tuple[int, int, bytes]] = field(default_factory=list)    # channel, t_ns, data
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    channel_metadata: dict[int, dict[str, str]] = field(default_factory=dict)
+    bad_chunks: list[str] = field(default_factory=list)  # one line each: bytes, times, why
+    chunk_count: int = 0        # chunk records met at the top level, sound or not
     complete: bool = False      # the footer and closing magic are there
     stop_reason: str = ''       # why the scan stopped early (truncation, bad record)
 
@@ -85,9 +94,19 @@ def _decompress(data: bytes, compression: str, size: int) -> bytes:
     raise ValueError(f'unsupported chunk compression {compression!r}')
 
 
-def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
+def _bad_chunk(scan: McapScan, start: int, end: int, reason: str,
+               times: tuple[int, int] | None = None) -> None:
+    when = f', messages at t = {times[0] * 1e-9:.2f}-{times[1] * 1e-9:.2f} s' if times else ''
+    scan.bad_chunks.append(f'chunk {scan.chunk_count} (bytes {start}-{end}{when}) {reason}: '
+                           'dropped')
+
+
+def _scan_records(buf: _Buf, scan: McapScan, top: bool,
+                  chunks: dict[int, tuple[int, int, int]] | None = None) -> None:
     """Parse records from ``buf``; a record cut short ends the scan (partial chunk records of
-    an uncompressed chunk are parsed as far as they go)."""
+    an uncompressed chunk are parsed as far as they go).  ``chunks`` (top level only): start
+    byte -> (end byte, first and last log time) of every chunk a sound summary indexes."""
+    starts = sorted(chunks) if chunks else []
     while buf.p < len(buf.b):
         start = buf.p
         try:
@@ -97,6 +116,21 @@ def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
             scan.stop_reason = 'file ends inside a record header'
             return
         body_start = buf.p
+        if chunks:  # resynchronise on the summary's chunk boundaries
+            if start in chunks:
+                scan.chunk_count += 1
+                end, first, last = chunks[start]
+                if op != 0x06 or body_start + length != end:
+                    _bad_chunk(scan, start, end, 'has a corrupt record header', (first, last))
+                    buf.p = end
+                    continue
+            else:
+                i = bisect.bisect_right(starts, start)
+                if i < len(starts) and body_start + length > starts[i]:
+                    scan.bad_chunks.append(f'bytes {start}-{starts[i]}: a corrupt record '
+                                           f'(opcode 0x{op:02x}) before a chunk: skipped')
+                    buf.p = starts[i]
+                    continue
         truncated = body_start + length > len(buf.b)
         if truncated and not (top and op == 0x06):
             scan.stop_reason = f'file ends inside a record (opcode 0x{op:02x} at byte {start})'
@@ -110,12 +144,16 @@ def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
             elif op == 0x04:
                 cid, sid = rec.u16(), rec.u16()
                 scan.channels[cid] = (rec.string(), sid)
+                rec.string()  # message encoding
+                scan.channel_metadata[cid] = rec.str_map()
             elif op == 0x05:
                 cid, _seq, log_time, _pub = rec.u16(), rec.u32(), rec.u64(), rec.u64()
                 scan.messages.append((cid, log_time, rec.b[rec.p:]))
             elif op == 0x06 and top:
-                rec.u64(), rec.u64()
-                size, _crc = rec.u64(), rec.u32()
+                if not chunks:
+                    scan.chunk_count += 1
+                times = (rec.u64(), rec.u64())
+                size, crc = rec.u64(), rec.u32()
                 compression = rec.string()
                 n = rec.u64()
                 payload = rec.b[rec.p:rec.p + n]
@@ -126,7 +164,12 @@ def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
                     _scan_records(_Buf(payload), scan, top=False)
                     scan.stop_reason = f'file ends inside the chunk record at byte {start}'
                     return
-                _scan_records(_Buf(_decompress(payload, compression, size)), scan, top=False)
+                records = _decompress(payload, compression, size)
+                if crc and zlib.crc32(records) != crc:
+                    _bad_chunk(scan, start, buf.p, f'fails its CRC (stored 0x{crc:08x}, '
+                               f'computed 0x{zlib.crc32(records):08x})', times)
+                    continue
+                _scan_records(_Buf(records), scan, top=False)
             elif op == 0x0C:
                 name = rec.string()
                 scan.metadata[name] = rec.str_map()
@@ -146,8 +189,10 @@ def _scan_records(buf: _Buf, scan: McapScan, top: bool) -> None:
             return
 
 
-def scan_mcap(path: str | Path) -> McapScan:
-    """Scan an MCAP file record by record, keeping every complete message found."""
+def scan_mcap(path: str | Path,
+              chunks: dict[int, tuple[int, int, int]] | None = None) -> McapScan:
+    """Scan an MCAP file record by record, keeping every complete message of every sound
+    chunk found (``chunks``: see ``_scan_records``)."""
     data = Path(path).read_bytes()
     scan = McapScan()
     if not data.startswith(MAGIC):
@@ -155,7 +200,7 @@ def scan_mcap(path: str | Path) -> McapScan:
         return scan
     buf = _Buf(data)
     buf.p = len(MAGIC)
-    _scan_records(buf, scan, top=True)
+    _scan_records(buf, scan, top=True, chunks=chunks)
     if not scan.complete and not scan.stop_reason:
         scan.stop_reason = 'file ends without the MCAP footer'
     return scan

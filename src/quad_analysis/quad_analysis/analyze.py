@@ -5,8 +5,12 @@
 For each bag: read it (``bag.read_bag``), take the run's parameters from the bag (custom data
 ``quad_eso_mpc.parameters``; missing ones fall back to the defaults of
 ``quad_common.parameters``, with a warning), write ``metrics.json``, ``metrics.md`` and the
-figures.  One bag: everything in DIR.  Several bags: one sub-folder per bag (named after the
-run), plus ``comparison.md`` / ``comparison.json`` and overlay figures in DIR.
+figures.  Every chunk CRC of an MCAP bag is checked; a corrupt bag is refused unless
+``--recover``, which keeps the sound chunks (naming the dropped ones), refuses a recovered
+bag that holds no run parameters (the defaults would be silently wrong) and writes a
+repaired copy of the bag, ``repaired_bag/`` beside the metrics.  One bag: everything in
+DIR.  Several bags: one sub-folder per bag (named after the run), plus ``comparison.md`` /
+``comparison.json`` and overlay figures in DIR.
 
 Exit status: 0 on success, 2 for an unreadable bag or bad arguments (one line on stderr,
 ``quad-analyze: error: ...``, no traceback).
@@ -21,6 +25,7 @@ from typing import Any, Sequence
 
 from quad_common import exit_codes, graph
 from quad_recording.bag_reader import BagError, IncompleteRun, check_complete, read_bag
+from quad_recording.bag_repair import repair_bag
 
 from .metrics import compute_metrics, write_comparison, write_metrics
 
@@ -43,7 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="vehicle namespace in the bag (default: detected, e.g. 'quad')")
     p.add_argument('--recover', action='store_true',
                    help='analyse the complete messages of a truncated bag (writer killed) '
-                   'instead of refusing it')
+                   'or the sound chunks of a corrupt one (a chunk CRC fails) instead of '
+                   'refusing it, and write a repaired copy of the bag (DIR/repaired_bag)')
     p.add_argument('--allow-partial', action='store_true',
                    help='analyse a bag whose step topics do not hold exactly steps 0..N once '
                    '(metrics.json then says "partial": true and lists the missing steps) '
@@ -134,6 +140,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             record = read_bag(bag, namespace=args.namespace, recover=args.recover)
             for w in record.meta.get('warnings', []):
                 _warn(f'{bag}: {w}')
+            recovered = record.meta.get('truncated') or record.meta.get('bad_chunks')
+            if recovered and 'parameters' not in record.meta:
+                raise BagError(f'{bag}: recovered, but the bag holds no run parameters (custom '
+                               'data quad_eso_mpc.parameters): refusing to analyse it with '
+                               'default parameters')
             try:
                 check_complete(record)
             except IncompleteRun as err:
@@ -143,6 +154,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                     return exit_codes.FAILED
                 _warn(f'{bag}: {err}; analysing the partial run (--allow-partial)')
             loaded.append((name, bag, record))
+        for name, bag, record in loaded:
+            if record.meta.get('truncated') or record.meta.get('bad_chunks'):
+                dest = (out / _safe(name) if len(loaded) > 1 else out) / 'repaired_bag'
+                if dest.exists():
+                    raise BagError(f'{bag}: {dest} exists: not overwriting it')
+                fixed = repair_bag(bag, dest)
+                print(f'{name}: wrote repaired bag {fixed.path} ({fixed.messages} messages; '
+                      f'{len(fixed.dropped)} corrupt chunk(s) dropped)')
     except BagError as err:
         print(f'{PROG}: error: {err}', file=sys.stderr)
         return exit_codes.BAD_INPUT

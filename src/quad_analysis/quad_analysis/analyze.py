@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import shutil
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -157,8 +158,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         for name, bag, record in loaded:
             if record.meta.get('truncated') or record.meta.get('bad_chunks'):
                 dest = (out / _safe(name) if len(loaded) > 1 else out) / 'repaired_bag'
-                if dest.exists():
-                    raise BagError(f'{bag}: {dest} exists: not overwriting it')
+                if dest.is_dir() and not dest.is_symlink() and {
+                        f.name for f in dest.iterdir()} <= {'metadata.yaml', 'repaired_bag.mcap'}:
+                    shutil.rmtree(dest)    # the copy an earlier --recover wrote here
+                if dest.exists() or dest.is_symlink():
+                    raise BagError(f'{bag}: {dest} exists and is not a repaired bag: not '
+                                   'overwriting it')
                 fixed = repair_bag(bag, dest)
                 print(f'{name}: wrote repaired bag {fixed.path} ({fixed.messages} messages; '
                       f'{len(fixed.dropped)} corrupt chunk(s) dropped)')

@@ -11,7 +11,8 @@ once (``check_complete`` turns an incomplete run into a one-line ``IncompleteRun
 
 Storage: complete MCAP files through the ``mcap`` library; sqlite3 bags through ``sqlite3``
 (in insertion order); truncated MCAP files (a killed recorder) through ``mcap_salvage`` when
-``recover`` is true.
+``recover`` is true.  A complete MCAP file's CRCs are checked first (``mcap_integrity``): a
+corrupt chunk is a one-line ``BagError``, or with ``recover`` dropped and named.
 """
 from __future__ import annotations
 

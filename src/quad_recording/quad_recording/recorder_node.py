@@ -118,8 +118,14 @@ class RecorderNode(Node):
             if topic.per_step or topic is topics.CLOCK:
                 self.sequences[name] = StepSequence()
         # the names resolved here (remaps included), so the reader finds the topics
-        self.writer.set_custom_data(TOPICS_KEY, {'namespace': self.get_namespace(), 'topics': {
-            t.key: name for name, t in self._names.items()}})
+        names = json.dumps({'namespace': self.get_namespace(), 'topics': {
+            t.key: name for name, t in self._names.items()}}, sort_keys=True)
+        self.writer.set_custom_data(TOPICS_KEY, names)
+        # the run's parameters and topic names in the bag from its start (a killed
+        # recorder's bag keeps them)
+        at_open = {custom: self.params[key] for key, custom in (
+            ('metadata_json', PARAMETERS_KEY), ('run_json', RUN_KEY)) if self.params[key]}
+        self.writer.write_run_metadata({**at_open, TOPICS_KEY: names})
         self.set_stop_after(self.params['stop_after'])
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
                           if t in graph.required_topics()}

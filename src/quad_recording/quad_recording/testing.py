@@ -121,13 +121,16 @@ def write_synthetic_bag(path: Path, steps: int = STEPS, *, storage: str = 'mcap'
                         params: dict | None = SYNTH_PARAMS, run: dict | None = SYNTH_RUN,
                         labels: dict[str, list[str]] | None = None, close: bool = True,
                         omit: Mapping[str, Container[int]] | None = None,
-                        names: Mapping[str, str] | None = None, store_names: bool = False):
+                        names: Mapping[str, str] | None = None, store_names: bool = False,
+                        params_at_open: bool = False):
     """Write a bag of ``steps`` synthetic steps; returns the (closed) BagWriter.
 
     ``skip``: topic keys left out (no channel); ``omit``: per key, the steps not written (all
     of them: a channel without messages, as the recorder leaves a topic nobody published);
     ``names``: per key, the name in the bag (default: resolved under ``namespace``);
-    ``store_names``: store the names as the recorder does (custom data ``TOPICS_KEY``)."""
+    ``store_names``: store the names as the recorder does (custom data ``TOPICS_KEY``);
+    ``params_at_open``: also store ``params`` and ``run`` when the bag is opened, as the
+    recorder does (``BagWriter.write_run_metadata``); they are stored at close either way."""
     from rclpy.serialization import serialize_message
 
     from .bag_writer import PARAMETERS_KEY, RUN_KEY, TOPICS_KEY, BagWriter
@@ -137,6 +140,10 @@ def write_synthetic_bag(path: Path, steps: int = STEPS, *, storage: str = 'mcap'
     bag_names = {t.key: (names or {}).get(t.key, topics.resolved(t, namespace))
                  for t in topics.ALL if t.key not in skip}
     w = BagWriter(path, storage)
+    full = None if params is None else {'duration': round((steps - 1) * DT, 9), **params}
+    if params_at_open:
+        w.write_run_metadata({key: json.dumps(value) for key, value in
+                              ((PARAMETERS_KEY, full), (RUN_KEY, run)) if value is not None})
     for topic in topics.ALL:
         if topic.key in skip:
             continue
@@ -147,9 +154,8 @@ def write_synthetic_bag(path: Path, steps: int = STEPS, *, storage: str = 'mcap'
         for name, msg in make_messages(k, skip, labels).items():
             if k not in omit.get(name, ()):
                 w.write(bag_names[name], stamp_ns(k), serialize_message(msg))
-    if params is not None:
-        params = {'duration': round((steps - 1) * DT, 9), **params}
-        w.set_custom_data(PARAMETERS_KEY, json.dumps(params))
+    if full is not None:
+        w.set_custom_data(PARAMETERS_KEY, json.dumps(full))
     if run is not None:
         w.set_custom_data(RUN_KEY, json.dumps(run))
     if close:

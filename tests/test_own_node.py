@@ -265,3 +265,44 @@ def test_a_node_started_alone_gives_up_after_its_startup_timeout(tmp_path, domai
     assert 'not started within startup_timeout = 2 s' in res.stderr, res.stderr
     assert 'a publisher of /quad/ground_truth/odometry' in res.stderr, res.stderr
     assert took < 30, took
+
+
+def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, domain_id):
+    """``--without wind``, then two copies of the wind node started at once (as two
+    ``ros2 run quad_wind wind``): the one with the later claim exits 2 with one line naming
+    the other copy, the earlier stays, and the run completes bit for bit as the no-ROS loop
+    (the graph does not wait for ever, and nobody else refuses)."""
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from quad_bringup import launch, loop
+
+    out = tmp_path / 'run'
+    children = launching.Children()
+    try:
+        proc = children.launch('--duration', '2', '--timeout', '120', '--domain-id',
+                               str(domain_id), '--without', 'wind', out=out)
+        launching.wait_for(lambda: (out / 'parameters.yaml').exists(), 60, 'parameters.yaml')
+        cmd = [sys.executable, '-m', graph.WIND.module, '--ros-args', '-r', '__ns:=/quad',
+               '--params-file', str(out / 'parameters.yaml')]
+        copies = [subprocess.Popen(cmd, env=launching.env(domain_id), stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True) for _ in range(2)]
+        children.procs.extend(copies)
+        _, err = proc.communicate(timeout=150)
+        results = [c.communicate(timeout=60) for c in copies]
+    finally:
+        children.close()
+    assert proc.returncode == 0, err[-3000:]
+    codes = sorted(c.returncode for c in copies)
+    assert codes == [0, 2], (codes, [r[1][-1500:] for r in results])
+    loser = next(r for c, r in zip(copies, results) if c.returncode == 2)
+    lines = [ln for ln in loser[1].splitlines() if ln.startswith('wind: ')]
+    assert len(lines) == 1 and 'a second copy of this node' in lines[0], loser[1][-1500:]
+    winner = next(c for c in copies if c.returncode == 0)
+    assert f'pid {winner.pid}' in lines[0], lines[0]
+    rec = launch.load_record(out / 'record.npz')
+    ref = loop.run(scenario.load([scenario.scenario_path('paper')], {'duration': 2.0}))
+    for topic in ref.data:
+        assert np.array_equal(rec.data[topic], ref.data[topic]), topic

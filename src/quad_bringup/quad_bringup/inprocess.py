@@ -30,8 +30,8 @@ class Collector(Node):
     """Collects every step topic into a record; ``complete`` once all reach ``last_step``.
 
     An optional topic (``graph.optional_topics``, e.g. the observers' states, which a user's
-    replacement controller need not publish) holds the acknowledgement and the end once it
-    has delivered a step and while its publisher is there; one never published is absent
+    replacement controller need not publish) holds the acknowledgement once it has delivered
+    a step, and the end while it has a publisher; one never published is absent
     (``steps.completeness``), not a gap."""
 
     def __init__(self, last_step: int, dt: float, **kwargs: Any) -> None:

@@ -181,12 +181,13 @@ def never_published(seq: StepSequence) -> bool:
 def waited(sequences: Mapping[str, StepSequence], optional: Iterable[str] = (),
            live: Callable[[str], bool] | None = None) -> list[StepSequence]:
     """The sequences a sink acknowledges and ends on: every required topic, and each optional
-    one once it has delivered a step (and, given ``live``, while its publisher is there: an
-    optional topic that stops is a gap named at the end, not a run held up for ever)."""
+    one while it has a publisher (``live``; without it: once it has delivered a step).  An
+    optional topic nobody publishes is absent and holds nothing; one whose publisher stops
+    is a gap named at the end, not a run held up for ever."""
     optional = set(optional)
     out = []
     for name, seq in sequences.items():
-        if name in optional and (seq.newest < 0 or (live is not None and not live(name))):
+        if name in optional and not (live(name) if live is not None else seq.newest >= 0):
             continue
         out.append(seq)
     return out

@@ -130,8 +130,8 @@ class RecorderNode(Node):
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
                           if t in graph.required_topics()}
         self._optional = {self.resolve_topic_name(t.name) for t in graph.optional_topics()}
-        #: optional topics whose publisher has gone (their sequence no longer holds the run)
-        self._gone: set[str] = set()
+        #: optional topics with a matched publisher (their sequences hold the run)
+        self._live: set[str] = set()
 
         self._subs: dict[str, Any] = {}
         self.ready = False
@@ -173,13 +173,12 @@ class RecorderNode(Node):
             sub = self._subs[name]
             count = sub.get_publisher_count()
             if name in self._optional:
-                # an optional topic whose publisher went away no longer holds the run back
-                if count < 1 and self.sequences[name].newest >= 0:
-                    if name not in self._gone:
-                        self._gone.add(name)
-                        self._advanced()
-                else:
-                    self._gone.discard(name)
+                # an optional topic holds the run while it has a publisher (steps.waited)
+                if count >= 1:
+                    self._live.add(name)
+                elif name in self._live:
+                    self._live.discard(name)
+                    self._advanced()
             if count < 1 and name in self._required:
                 matched = False
         if matched and not self.ready:
@@ -313,7 +312,7 @@ class RecorderNode(Node):
             self._progress_pub.publish(Int64(data=done))
 
     def _waited(self) -> list[StepSequence]:
-        return waited(self.sequences, self._optional, lambda name: name not in self._gone)
+        return waited(self.sequences, self._optional, self._live.__contains__)
 
     # ---- results -------------------------------------------------------------------------
     @property

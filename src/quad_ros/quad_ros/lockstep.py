@@ -45,6 +45,7 @@ subscriber has acknowledged its messages before the process exits.
 from __future__ import annotations
 
 import importlib
+import os
 import time
 from typing import Any, Callable
 
@@ -59,7 +60,13 @@ from quad_common.measurement import input_view
 from quad_common.topics import NAMESPACE, Topic
 
 from . import codecs
-from .qos import announcement_qos, free_subscription_qos, publisher_qos, subscription_qos
+from .qos import (
+    announcement_qos,
+    announcement_subscription_qos,
+    free_subscription_qos,
+    publisher_qos,
+    subscription_qos,
+)
 from .ros_params import declare_and_validate
 
 #: Seconds the start-up conditions must hold before a node says it is ready.
@@ -68,6 +75,9 @@ SETTLE = 0.25
 STARTUP_PERIOD = 0.02
 #: Seconds to wait for the node name of a second publisher before refusing anyway.
 NAME_WAIT = 2.0
+#: Seconds publishers that share a node name may stand before they count as another graph
+#: (a second copy of a node exits on the claims well within this).
+COPY_WAIT = 10.0
 
 
 def message_class(type_name: str) -> type:
@@ -144,9 +154,18 @@ class LockstepNode(Node):
                 message_class(topic.type), topic.name, callback, sub_qos, raw=True)
         self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
                                                 announcement_qos())
+        # two copies of this node (two `ros2 run`s): the earlier claim stays, the later exits
+        self._claim = (time.time_ns(), os.getpid())
+        self._fqn = f'{self.get_namespace().rstrip("/")}/{self.get_name()}'
+        self._claims_pub = self.create_publisher(String, topics.NODE_CLAIMS.name,
+                                                 announcement_qos())
+        self.create_subscription(String, topics.NODE_CLAIMS.name, self._on_claim,
+                                 announcement_subscription_qos())
+        self._claims_pub.publish(String(data=f'{self._fqn} {self._claim[0]} {self._claim[1]}'))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._settled_since: float | None = None
         self._busy_since: float | None = None
+        self._copies_since: float | None = None
         self._startup = self.create_timer(STARTUP_PERIOD, self._check_startup, clock=steady)
         self._watchdog = self.create_timer(min(0.5, self._input_timeout / 2.0),
                                            self._check_waiting, clock=steady)
@@ -163,6 +182,26 @@ class LockstepNode(Node):
         """Called once step ``k``'s outputs are out; a source node opens step ``k + 1``."""
 
     # --- start-up -----------------------------------------------------------------------------
+    def _on_claim(self, msg: String) -> None:
+        """Another node's claim: a copy of this one with an earlier claim makes this one exit
+        (2); one with a later claim will exit, so this one waits for it to go."""
+        try:
+            fqn, ns, pid = msg.data.split(' ')
+            claim = (int(ns), int(pid))
+        except ValueError:
+            return
+        if fqn != self._fqn or claim == self._claim:
+            return
+        if claim < self._claim:
+            ahead = (self._claim[0] - claim[0]) * 1e-9
+            self.fail(f'domain {self._domain()} already has {fqn} (pid {claim[1]}, started '
+                      f'{ahead:.3f} s before this one): a second copy of this node or another '
+                      'graph on this domain; this copy exits (a second graph needs another '
+                      'ROS_DOMAIN_ID)', exit_codes.BAD_INPUT)
+        else:
+            self.get_logger().warn(f'a second copy of {fqn} (pid {claim[1]}) started after '
+                                   'this one: it exits, this one stays')
+
     def expected_subscribers(self, topic: Topic) -> int:
         """Lockstep consumers of ``topic`` in the node table (sinks are not waited for)."""
         return len(graph.subscribers_of(topic))
@@ -184,6 +223,9 @@ class LockstepNode(Node):
         for topic in self.spec.inputs:
             name = self.resolve_topic_name(topic.name)
             pubs = publishers_of(self, name)
+            if len(pubs) > 1 and len(set(pubs)) == 1 and not self._busy_copies():
+                # copies of one node (two `ros2 run`s): all but one exit on their claims
+                return f'one of the {len(pubs)} copies of {pubs[0]} publishing {name} to exit'
             if len(pubs) > 1:
                 if self._busy(pubs):
                     self.fail(f'domain {self._domain()} already has a second publisher of '
@@ -198,6 +240,8 @@ class LockstepNode(Node):
             others = publishers_of(self, name)
             if me in others:      # this node once; another graph's node may have its name
                 others.remove(me)
+            if others and set(others) == {me} and not self._busy_copies():
+                return f'the later copy of {me} to exit'   # it exits on the claims
             if others:
                 if self._busy(others):
                     self.fail(f'domain {self._domain()} already has '
@@ -219,6 +263,14 @@ class LockstepNode(Node):
             elif matched < len(found):
                 missing.append(f'{len(found) - matched} subscriber(s) of {name} to match')
         return ', '.join(missing) or None
+
+    def _busy_copies(self) -> bool:
+        """Publishers that share this node's name for longer than ``COPY_WAIT`` s (claims
+        resolve copies within a second): another graph, refused as such."""
+        now = time.monotonic()
+        if self._copies_since is None:
+            self._copies_since = now
+        return now - self._copies_since > COPY_WAIT
 
     def _busy(self, publishers: list[str]) -> bool:
         """Refuse now: the other publishers' node names are known (the graph cache learns
@@ -464,7 +516,7 @@ class LockstepNode(Node):
         limit = self.params['startup_timeout']
         if self.ready or limit <= 0.0 or now - self._started < limit:
             return
-        self.fail(f'{self.get_name()}: not started within startup_timeout = {limit:g} s on '
+        self.fail(f'not started within startup_timeout = {limit:g} s on '
                   f'domain {self._domain()}: waiting for '
                   f'{self.waiting_for or "the start-up conditions"}', exit_codes.FAILED)
 

@@ -306,3 +306,33 @@ def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, dom
     ref = loop.run(scenario.load([scenario.scenario_path('paper')], {'duration': 2.0}))
     for topic in ref.data:
         assert np.array_equal(rec.data[topic], ref.data[topic]), topic
+
+
+def test_a_timer_driven_replacement_is_told_to_run_free(tmp_path, domain_id):
+    """``--without attitude_controller`` and a controller that publishes from its own timer
+    on simulated time: it can never answer step 0 (the clock stands until it does), so
+    within a few seconds the plant says so in one line and names ``--set sync=free``."""
+    import sys
+    import time
+
+    out = tmp_path / 'run'
+    children = launching.Children()
+    log = tmp_path / 'launch.log'
+    try:
+        children.start(launching.launch_cmd('--in-process', '--no-record', '--duration', '2',
+                                            '--domain-id', str(domain_id), '--without',
+                                            'attitude_controller', '--out', str(out)),
+                       log=log)
+        launching.wait_for(lambda: (out / 'parameters.yaml').exists(), 60, 'parameters.yaml')
+        children.start([sys.executable, str(ROOT / 'tests' / 'timer_attitude_node.py'),
+                        '--ros-args', '-r', '__ns:=/quad'], domain=domain_id,
+                       log=tmp_path / 'node.log')
+        start = time.monotonic()
+        launching.wait_for(lambda: 'sent nothing for step 0' in log.read_text(), 30,
+                           'the timer-driven hint')
+        took = time.monotonic() - start
+    finally:
+        children.close()
+    lines = [ln for ln in log.read_text().splitlines() if 'sent nothing for step 0' in ln]
+    assert len(lines) == 1 and '/quad/control' in lines[0] and 'sync=free' in lines[0], lines
+    assert took < 15, took

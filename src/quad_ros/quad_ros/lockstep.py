@@ -166,6 +166,8 @@ class LockstepNode(Node):
         self._settled_since: float | None = None
         self._busy_since: float | None = None
         self._copies_since: float | None = None
+        self._timer_hint = False
+        self._lead_out = False          # a lead output (the plant's step) has gone out
         self._startup = self.create_timer(STARTUP_PERIOD, self._check_startup, clock=steady)
         self._watchdog = self.create_timer(min(0.5, self._input_timeout / 2.0),
                                            self._check_waiting, clock=steady)
@@ -446,7 +448,9 @@ class LockstepNode(Node):
         self.counts['conflict'] = self.counts.get('conflict', 0) + 1
         self.fail(f'two different messages for step {k} on {name} (publishers: '
                   f'{", ".join(sorted(publishers_of(self, name))) or "gone"}): a second '
-                  'publisher on this topic, the run cannot be trusted', exit_codes.FAILED)
+                  'publisher on this topic, or a node that publishes on its own timer (run '
+                  'such a node with --set sync=free); the run cannot be trusted',
+                  exit_codes.FAILED)
 
     # --- output side --------------------------------------------------------------------------
     def publish_lead(self, k: int) -> None:
@@ -454,6 +458,7 @@ class LockstepNode(Node):
         values = self.core.lead(k)
         for key, pub, encode in self._lead:
             pub.publish(encode(k, values[key]))
+        self._lead_out = True
 
     def _on_parameters_set(self, params: list) -> None:
         """Validated run-time changes (the on-set check ran): applied from the next step."""
@@ -540,6 +545,27 @@ class LockstepNode(Node):
             missing = ', '.join(self.resolve_topic_name(n) for n in self.missing_inputs())
         self.get_logger().warn(f'waiting for {missing} at step {self.expected_step} '
                                f'({now - self._last_progress:.1f} s without progress)')
+        self._hint_timer_driven()
+
+    def _hint_timer_driven(self) -> None:
+        """Step 0 went out, the inputs have their publishers, and nothing came: say once that a
+        node driven by its own timer cannot answer in the lockstep (its simulated clock stands
+        until it answers), and what to do instead."""
+        if self._timer_hint or not self.ready or self.expected_step != 0 or self.waiting_for:
+            return
+        if not self._inbox and not self._lead_out:
+            return      # step 0 is not out yet (no input of it here, no lead published)
+        silent = [self.resolve_topic_name(t.name) for t in self.spec.inputs
+                  if t.key not in self._inbox and t is not topics.CLOCK
+                  and self._subs[t.key].get_publisher_count() > 0]
+        if not silent:
+            return
+        self._timer_hint = True
+        self.get_logger().error(
+            f'{", ".join(silent)}: a publisher is matched but sent nothing for step 0: a node '
+            'driven by its own timer cannot take part in the lockstep (simulated time stands '
+            'until it answers each step); answer each input message, or run the whole graph '
+            'free: --set sync=free --set real_time_factor=1 (docs/protocol.md)')
 
 
 __all__ = ['LockstepNode', 'SETTLE', 'message_class', 'publishers_of']

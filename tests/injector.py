@@ -10,7 +10,10 @@ message stamped at or after ``--after`` seconds, default 0, arrives), then:
 * ``spoof``: copies of the odometry it receives, stamped one step ahead, ``--count`` of them;
 * ``malformed``: one of each: a WrenchStamped on /quad/control stamped sec = -5, an array whose
   element 0 is 1e308, an empty Float64MultiArray, a wrong-length array with a valid stamp;
-* ``future``: messages stamped t = 1e6 s on every step topic and /clock.
+* ``future``: messages stamped t = 1e6 s on every step topic and /clock;
+* ``clock``: rogue /clock messages, ``--count`` rounds of one of each kind in ``CLOCK_KINDS``
+  (negative, huge, half a second behind the graph's newest clock, off the step grid, a
+  nanosec field of 1e9 or more), 20 ms apart.
 
 It prints one line ``sent N`` and exits 0.  Uses rclpy message objects only (no project
 code), as a user's stray node would.
@@ -24,11 +27,19 @@ import time
 import rclpy
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 WIND_FIELDS = ('t', 'vx', 'vy', 'vz', 'u', 'v', 'w')
+#: The rogue clocks of the ``clock`` mode: kind -> (sec, nanosec) from the newest clock's ns.
+CLOCK_KINDS = {
+    'negative': lambda now: (-1, 0),
+    'huge': lambda now: (2**31 - 1, 0),
+    'backwards': lambda now: divmod(max(now - 500_000_000, 0), 10**9),
+    'off_grid': lambda now: divmod(now + 5_000_000, 10**9),
+    'nanosec': lambda now: (0, 2**32 - 1),
+}
 
 
 def array(labels, data) -> Float64MultiArray:
@@ -56,21 +67,33 @@ def matched(node, pubs, seconds: float = 10.0) -> None:
         rclpy.spin_once(node, timeout_sec=0.05)
 
 
+def clock_matched(node, pub, at_least: int) -> bool:
+    """At least ``at_least`` volatile /clock subscriptions found, and ``pub`` matches every
+    volatile one (a transient-local sink never matches a volatile publisher)."""
+    infos = node.get_subscriptions_info_by_topic('/clock')
+    volatile = [i for i in infos if i.qos_profile.durability == DurabilityPolicy.VOLATILE]
+    return len(volatile) >= at_least and pub.get_subscription_count() >= len(volatile)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument('mode', choices=('flood', 'spoof', 'malformed', 'future'))
+    ap.add_argument('mode', choices=('flood', 'spoof', 'malformed', 'future', 'clock'))
     ap.add_argument('--seconds', type=float, default=3.0)
     ap.add_argument('--count', type=int, default=3)
     ap.add_argument('--after', type=float, default=0.0,
                     help='start only once /clock has reached this simulated time (s)')
+    ap.add_argument('--subscribers', type=int, default=1,
+                    help='clock mode: wait (at most 10 s) until this many volatile /clock '
+                         'subscribers are found and all of them matched')
     args = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node('injector', namespace='quad')
     qos = QoSProfile(depth=10)
     started: list = []
+    sending: list = []      # set once rogue clocks go out: this node hears its own too
 
     def on_clock(msg: Clock) -> None:
-        if msg.clock.sec + msg.clock.nanosec * 1e-9 >= args.after:
+        if msg.clock.sec + msg.clock.nanosec * 1e-9 >= args.after and not sending:
             started.append(msg)
 
     node.create_subscription(Clock, '/clock', on_clock, qos)
@@ -103,6 +126,21 @@ def main() -> int:
                 msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 10**9)
                 pub.publish(msg)
                 sent += 1
+    elif args.mode == 'clock':
+        clock = node.create_publisher(Clock, '/clock', qos)
+        end = time.monotonic() + 10.0
+        while not clock_matched(node, clock, args.subscribers) and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        rclpy.spin_once(node, timeout_sec=0.0)
+        now = max(m.clock.sec * 10**9 + m.clock.nanosec for m in started)
+        sending.append(True)
+        for _ in range(args.count):
+            for make in CLOCK_KINDS.values():
+                msg = Clock()
+                msg.clock.sec, msg.clock.nanosec = make(now)
+                clock.publish(msg)
+                sent += 1
+                time.sleep(0.02)
     elif args.mode == 'malformed':
         control = node.create_publisher(WrenchStamped, 'control', qos)
         wind = node.create_publisher(Float64MultiArray, 'wind_velocity', qos)

@@ -392,3 +392,44 @@ def test_a_sink_that_matches_after_the_publishers_started_still_gets_every_step(
         for n in (collector, source):
             n.destroy_node()
         rclpy.shutdown(context=ctx)
+
+
+# --- 7. rogue /clock messages (issue 23) -------------------------------------------------------
+#: What each rogue clock of ``injector.py clock`` is rejected as by a node's sim-time source.
+CLOCK_REASONS = {'negative': 'negative', 'huge': 'beyond_run', 'backwards': 'backwards',
+                 'off_grid': 'off_grid', 'nanosec': 'malformed'}
+#: The nodes that run on sim time (use_sim_time: true in the launcher's parameters.yaml).
+SIM_TIME_NODES = ('plant', 'wind', 'reference', 'position_controller', 'attitude_controller',
+                  'visualizer')
+
+
+@pytest.mark.parametrize('mode', [[], ['--in-process']], ids=['processes', 'in-process'])
+def test_rogue_clocks_are_rejected_and_the_run_is_bit_identical(tmp_path, domain_id, mode):
+    """A second process publishes /clock mid-run: sec = -1 (rclpy's own time source raised
+    "Seconds value must not be negative" in every node, and the launcher exited 1), a huge
+    time, one half a second behind, one off the step grid and one with nanosec >= 1e9, three
+    rounds.  Every node rejects each kind, logs it with the topic and keeps running; the run
+    ends with exit 0 and the record is the undisturbed one bit for bit."""
+    out = tmp_path / 'run'
+    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '2', *mode], out, domain_id)
+    rogue = inject('clock', domain_id, '--after', '1.0', '--count', '3', '--subscribers', '8')
+    try:
+        r_out, r_err = rogue.communicate(timeout=90)
+        code, _, err = finish(proc, 120)
+    finally:
+        stop_tree(rogue)
+        stop_tree(proc)
+        kill_recorded_children(out)
+    assert r_out.strip() == f'sent {3 * len(CLOCK_REASONS)}', (r_out, r_err)
+    assert code == 0, err
+    assert 'Traceback' not in err and 'must not be negative' not in err, err
+    assert_same_run(out, SHORT)
+    for node in SIM_TIME_NODES:
+        if mode:   # one process: every node logs to the launcher's stderr
+            log = '\n'.join(ln for ln in err.splitlines() if f'[quad.{node}]' in ln)
+        else:
+            log = (out / 'logs' / f'{node}.log').read_text()
+        assert 'Traceback' not in log and 'must not be negative' not in log, (node, log[-2000:])
+        for reason in CLOCK_REASONS.values():
+            assert f'rejected message on /clock as sim time ({reason}, 1 so far)' in log, \
+                (node, reason, log[-3000:])

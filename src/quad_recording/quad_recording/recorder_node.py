@@ -57,6 +57,7 @@ from quad_ros.lockstep import message_class
 from quad_ros.node_main import StopFlag, make_executor, node_usage, parent_gone, wants_help
 from quad_ros.qos import ACK_EVERY, announcement_qos
 from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
+from quad_ros.sim_clock import guard_sim_time
 from quad_ros.sinks import sink_qos
 
 from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, BagError, BagWriter
@@ -109,6 +110,7 @@ class RecorderNode(Node):
             if topic.per_step or topic is topics.CLOCK:
                 self.sequences[name] = StepSequence()
         self.set_stop_after(self.params['stop_after'])
+        self.sim_clock = guard_sim_time(self, self.dt, lambda: self._last_step)
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
                           if t in graph.required_topics()}
         self._subs: dict[str, Any] = {}

@@ -53,6 +53,7 @@ from quad_common.topics import NAMESPACE, Topic
 from . import codecs
 from .qos import announcement_qos, publisher_qos, subscription_qos
 from .ros_params import declare_and_validate
+from .sim_clock import guard_sim_time
 
 #: Seconds the start-up conditions must hold before a node says it is ready.
 SETTLE = 0.25
@@ -94,6 +95,7 @@ class LockstepNode(Node):
             self.add_post_set_parameters_callback(self._on_parameters_set)
         self.dt = self.params['time_step']
         self.last_step = int(round(self.params['duration'] / self.dt))
+        self.sim_clock = guard_sim_time(self, self.dt, self.last_step)  # checks /clock
         self.core = graph.build_core(spec, self.params)
         self.expected_step = 0
         self.rejected = 0

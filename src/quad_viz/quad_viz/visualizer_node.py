@@ -43,6 +43,7 @@ from quad_ros.lockstep import message_class
 from quad_ros.node_main import run_node
 from quad_ros.qos import tf_qos, visualization_qos
 from quad_ros.ros_params import declare_and_validate
+from quad_ros.sim_clock import guard_sim_time
 from quad_ros.sinks import LateSubscriptions
 
 from . import geometry as geo
@@ -92,6 +93,7 @@ class VisualizerNode(Node):
         self.dt = p['time_step']
         self.every = p['publish_every_steps']
         last_step = int(round(p['duration'] / self.dt))
+        self.sim_clock = guard_sim_time(self, self.dt, last_step)
         self.arm_length = p['arm_length']
         self.hover_speed = geo.hover_speed(p['mass'], p['gravity'], p['thrust_coefficient'])
         self.colour_span = p['rotor_colour_span']

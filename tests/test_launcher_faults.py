@@ -436,6 +436,128 @@ def test_a_node_refusing_a_busy_domain_gives_exit_2_and_its_line(tmp_path, domai
         assert not alive(pid), 'a node outlived the refused launch'
 
 
+@pytest.mark.ros
+def test_a_second_launch_on_a_held_domain_is_refused_and_writes_nothing(tmp_path, domain_id,
+                                                                        children):
+    """Issue 23, item 3: a launch given the domain of a running launch (--domain-id or
+    ROS_DOMAIN_ID) is refused before it starts anything: exit 2, one line naming the domain
+    and the launch already there (its pid and --out), no --out written (it exited 1, "plant
+    died with exit code 2", and left bag/, logs/ and parameters.yaml).  The running graph
+    is not disturbed."""
+    first = tmp_path / 'first'
+    proc = children.launch('--quiet', '--duration', '5', '--real-time-factor', '1',
+                           '--no-record', '--no-viz', '--domain-id', str(domain_id), out=first)
+    wait_for_log(first, 'plant', 'every node is matched')
+    for i, how in enumerate((['--domain-id', str(domain_id)], ['--in-process'])):
+        out = tmp_path / f'second{i}'
+        res = run_launch(['--duration', '1', '--out', str(out), *how], timeout=60,
+                         domain=domain_id)
+        assert res.returncode == 2, res.stderr
+        line = error_line(res.stderr)
+        assert f'domain {domain_id} (from ' in line and 'is busy' in line, line
+        assert f'launch pid {proc.pid} (--out {first})' in line, line
+        assert not out.exists(), sorted(p.name for p in out.iterdir())
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert_same_run(launch.load_record(first / 'record.npz'), no_ros_record(duration=5.0))
+
+
+#: A wind node that keeps the busy-domain contract late: never ready, it refuses (exit 2,
+#: one line) after 3 s, when the launcher has seen the other graph's /clock (the launcher
+#: took that /clock for its own run having started and reported "wind died with exit code
+#: 2").
+LATE_BUSY_WIND = '''
+import sys, time
+from quad_wind.wind_node import WindNode
+from quad_ros.node_main import run_node
+LINE = 'domain {domain} already has /quad/wind publishing /quad/wind_velocity: another graph'
+
+
+class LateBusyWind(WindNode):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._refuse_at = time.monotonic() + 3.0
+
+    def _check_startup(self):   # never ready; refuses after 3 s
+        if time.monotonic() > self._refuse_at:
+            self.fail(LINE, 2)
+
+
+if __name__ == '__main__':
+    sys.exit(run_node(LateBusyWind, 'wind'))
+'''
+
+LATE_BUSY_LAUNCH = '''
+import dataclasses, sys
+from quad_common import graph
+spec = dataclasses.replace(graph.WIND, module='late_busy_wind',
+                           node_class='late_busy_wind:LateBusyWind')
+graph.NODES = tuple(spec if n.name == 'wind' else n for n in graph.NODES)
+graph.LOCKSTEP_NODES = tuple(spec if n.name == 'wind' else n for n in graph.LOCKSTEP_NODES)
+from quad_bringup import launch
+sys.exit(launch.main(sys.argv[1:]))
+'''
+
+
+#: Another graph's /clock, at step 500, every 50 ms for argv[1] seconds (default QoS).
+OTHER_CLOCK = '''
+import sys, time
+from quad_ros.dds_profile import apply_localhost_profile
+apply_localhost_profile()
+import rclpy
+from rosgraph_msgs.msg import Clock
+rclpy.init()
+node = rclpy.create_node('other_plant', namespace='quad')
+pub = node.create_publisher(Clock, '/clock', 10)
+msg = Clock()
+msg.clock.sec = 5
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end:
+    pub.publish(msg)
+    rclpy.spin_once(node, timeout_sec=0.05)
+'''
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('mode', [[], ['--in-process']], ids=['processes', 'in-process'])
+def test_a_node_refusing_beside_another_graphs_clock_gives_exit_2(tmp_path, domain_id,
+                                                                  children, mode):
+    """A launch whose domain's lock is free but where another graph runs (another user's,
+    or one with another lock folder): a node that refuses to start (exit 2, its line
+    naming the domain and the node there) gives exit 2 with that line and the launch removes
+    what it wrote, even once the other graph's /clock has arrived (the launcher took that
+    /clock for its own run having started and reported exit 1, "... died with exit code
+    2").  The other graph is a /clock publisher at step 500, and the wind node is swapped for
+    one that is never ready and refuses after 3 s, so a refusal is certain whichever node
+    sees the other publisher first."""
+    children.start([sys.executable, '-c', OTHER_CLOCK, '60'], domain=domain_id,
+                   log=tmp_path / 'other.log')
+    (tmp_path / 'late_busy_wind.py').write_text(LATE_BUSY_WIND.format(domain=domain_id))
+    locks = tmp_path / 'other-locks'
+    locks.mkdir()
+    out = tmp_path / 'second'
+    res = subprocess.run(
+        [sys.executable, '-c', LATE_BUSY_LAUNCH, '--duration', '1', '--timeout', '60',
+         '--no-record', '--no-viz', '--out', str(out), *mode], capture_output=True, text=True,
+        timeout=90, env=env(domain_id, XDG_RUNTIME_DIR=str(locks), PYTHONPATH=f'{tmp_path}'
+                            f'{os.pathsep}{os.environ.get("PYTHONPATH", "")}'))
+    assert res.returncode == 2, res.stderr
+    # in one process the nodes' log records ('[LEVEL] [time] [node]: ...') share stderr
+    own = '\n'.join(ln for ln in res.stderr.splitlines() if not ln.startswith('['))
+    line = error_line(own)
+    assert re.match(rf'launch\.py: error: \w+: domain {domain_id} already has ', line), line
+    assert not out.exists(), sorted(p.name for p in out.iterdir())
+
+
+def test_an_empty_out_is_refused(tmp_path):
+    """Issue 23, item 2: ``--out ''`` wrote the run into the current folder (Path('') is
+    '.'); it is refused with one line, exit 2, nothing written."""
+    res = run_launch([*FAST, '--out', ''], timeout=60, cwd=tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert "argument --out: '' is not a folder" in error_line(res.stderr)
+    assert list(tmp_path.iterdir()) == [], 'written into the current folder'
+
+
 # ============================================================================================
 # Signals and orphans (item 3)
 # ============================================================================================

@@ -70,11 +70,14 @@ DOMAIN_RANGE_ENV = 'QUAD_DOMAIN_RANGE'
 
 
 class LaunchError(RuntimeError):
-    """The run could not finish; ``code`` is the launcher's exit code."""
+    """The run could not finish; ``code`` is the launcher's exit code.  ``refused``: the
+    graph was refused before its run started (a busy domain), so what this launch wrote
+    into --out is removed."""
 
-    def __init__(self, message: str, code: int) -> None:
+    def __init__(self, message: str, code: int, refused: bool = False) -> None:
         super().__init__(message)
         self.code = code
+        self.refused = refused
 
 
 # --- arguments --------------------------------------------------------------------------------
@@ -106,6 +109,14 @@ def _domain_id(text: str) -> int:
     return value
 
 
+def _out_folder(text: str) -> Path:
+    """--out: a folder path; '' (which Path reads as '.') is refused."""
+    if not text:
+        raise argparse.ArgumentTypeError("'' is not a folder (an empty path would write "
+                                         'into the current folder: give one, e.g. --out .)')
+    return Path(text)
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(
         prog=PROG, description=__doc__.split('\n\n')[0],  # prog: 'quad-run' or 'launch.py'
@@ -129,7 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument('--seed', type=int, help='wind seed (default: scenario)')
     ap.add_argument('--real-time-factor', type=float,
                     help='pace the plant (0 = as fast as possible)')
-    ap.add_argument('--out', type=Path, help='output folder (default out/<scenario>-<time>)')
+    ap.add_argument('--out', type=_out_folder,
+                    help='output folder (default out/<scenario>-<time>)')
     ap.add_argument('--force', action='store_true',
                     help='replace the outputs of an earlier run in --out')
     ap.add_argument('--domain-id', type=_domain_id,
@@ -251,8 +263,9 @@ class DomainLease:
         return f'domain {self.domain_id} ({self.source})'
 
 
-def _try_lock(folder: Path, domain: int) -> int | None:
-    """The fd of the locked lock file of ``domain``, or None if another process holds it."""
+def _try_lock(folder: Path, domain: int, note: str = '') -> int | None:
+    """The fd of the locked lock file of ``domain``, or None if another process holds it;
+    the file then says this process's pid and ``note`` (what the launch writes to)."""
     flags = os.O_RDWR | os.O_CREAT | getattr(os, 'O_NOFOLLOW', 0) | getattr(os, 'O_CLOEXEC', 0)
     fd = os.open(folder / f'domain-{domain}.lock', flags, 0o600)
     try:
@@ -263,16 +276,20 @@ def _try_lock(folder: Path, domain: int) -> int | None:
             return None
         raise
     os.ftruncate(fd, 0)
-    os.write(fd, f'{os.getpid()}\n'.encode())
+    os.write(fd, f'{os.getpid()}\n{note}\n'.encode())
     return fd
 
 
 def _holder(folder: Path, domain: int) -> str:
+    """Who holds ``domain``'s lock: 'launch pid P (--out OUT)', from its lock file."""
     try:
-        pid = (folder / f'domain-{domain}.lock').read_text().strip()
+        lines = (folder / f'domain-{domain}.lock').read_text().splitlines()
     except OSError:
         return 'another launch'
-    return f'launch pid {pid}' if pid.isdigit() else 'another launch'
+    if not lines or not lines[0].strip().isdigit():
+        return 'another launch'
+    note = f' ({lines[1].strip()})' if len(lines) > 1 and lines[1].strip() else ''
+    return f'launch pid {lines[0].strip()}{note}'
 
 
 def domain_range() -> tuple[int, int]:
@@ -296,9 +313,11 @@ def default_domain_id() -> int:
     return first + os.getpid() % (last - first + 1)
 
 
-def choose_domain(explicit: int | None) -> DomainLease:
+def choose_domain(explicit: int | None, note: str = '') -> DomainLease:
     """The run's domain: ``explicit`` (--domain-id), else ROS_DOMAIN_ID, else the first domain
-    from ``default_domain_id()`` on (cyclically) that no other launch of this user holds."""
+    from ``default_domain_id()`` on (cyclically) that no other launch of this user holds.
+    A given domain that another launch holds is refused (its nodes would refuse to start
+    beside that graph); ``note`` goes into the lock file for such a refusal to name."""
     folder = runtime_dir()
     env = os.environ.get('ROS_DOMAIN_ID', '').strip()
     if explicit is not None or env:
@@ -310,16 +329,18 @@ def choose_domain(explicit: int | None) -> DomainLease:
             except argparse.ArgumentTypeError as exc:
                 raise LaunchError(f'ROS_DOMAIN_ID: {exc}', EXIT_BAD_INPUT) from None
             source = 'from ROS_DOMAIN_ID'
-        fd = _try_lock(folder, domain)  # held if free, so that default launches avoid it
+        fd = _try_lock(folder, domain, note)  # held, so that default launches avoid it
         if fd is None:
-            source += f'; {_holder(folder, domain)} uses it too: a busy domain is refused'
+            raise LaunchError(f'domain {domain} ({source}) is busy: {_holder(folder, domain)} '
+                              'runs a graph there; give another --domain-id, or none for a '
+                              'free one', EXIT_BAD_INPUT)
         return DomainLease(domain, source, fd)
     first, last = domain_range()
     start = default_domain_id()
     size = last - first + 1
     for i in range(size):
         domain = first + (start - first + i) % size
-        fd = _try_lock(folder, domain)
+        fd = _try_lock(folder, domain, note)
         if fd is not None:
             return DomainLease(domain, 'free: no other launch of yours holds it', fd)
     raise LaunchError(f'every domain {first}-{last} is held by another launch of yours '
@@ -402,6 +423,7 @@ class Outputs:
     def __init__(self, out: Path, force: bool) -> None:
         self.out = out
         self.force = force
+        self._created: list[Path] = []   # folders ``prepare`` made, innermost first
 
     def existing(self) -> list[str]:
         return [n for n in OUTPUTS if os.path.lexists(self.out / n)]
@@ -422,6 +444,8 @@ class Outputs:
     def prepare(self) -> None:
         """Create the folder; with --force remove earlier outputs (a symlink itself only)."""
         try:
+            self._created = [p for p in (self.out, *self.out.parents)
+                             if not os.path.lexists(p)]
             self.out.mkdir(parents=True, exist_ok=True)
             for name in self.existing():
                 p = self.out / name
@@ -432,6 +456,20 @@ class Outputs:
         except OSError as exc:
             raise LaunchError(f'cannot use --out {self.out}: {_os_reason(exc, self.out)}',
                               EXIT_BAD_INPUT) from None
+
+    def discard(self) -> None:
+        """Remove what this run wrote (every output: ``prepare`` removed earlier ones), and
+        the folders it created if they are left empty."""
+        for name in OUTPUTS:
+            p = self.out / name
+            with contextlib.suppress(OSError):
+                if p.is_symlink() or not p.is_dir():
+                    p.unlink()
+                else:
+                    shutil.rmtree(p)
+        for folder in self._created:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
 
     def write(self, name: str, write: Callable[[BinaryIO], None]) -> Path:
         path = self.out / name
@@ -626,6 +664,13 @@ def _waiting_note(progress: Progress, without: Sequence[str], params_file: Path,
                       f"{' '.join(_node_cli(params_file))}")
 
 
+def _refusals(nodes: Sequence[Any]) -> list[str]:
+    """'name: reason' of every node that refused to start (failure code 2, as run_node's
+    line): a lockstep node sets it before its first step only."""
+    return [f'{n.get_name()}: {n.failure}' for n in nodes
+            if getattr(n, 'failure', None) and getattr(n, 'failure_code', None) == EXIT_BAD_INPUT]
+
+
 def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: str,
                    domain_id: int, run_info: dict, progress: Progress, timeout: float,
                    nodes_to_start: Sequence[graph.NodeSpec] | None = None) -> RunRecord:
@@ -679,8 +724,11 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         for n in nodes:
             executor.add_node(n)
         failed = lambda: plant is not None and plant.failure is not None  # noqa: E731
-        ok = spin_until(executor, lambda: failed() or finished(),
+        ok = spin_until(executor, lambda: failed() or finished() or bool(_refusals(nodes)),
                                   timeout, lambda: progress.show(monitor.sim_time))
+        refusals = _refusals(nodes)
+        if refusals:   # refused to start (a busy domain): the first node's one line
+            raise LaunchError(refusals[0], EXIT_BAD_INPUT, refused=True)
         if not ok:
             raise LaunchError(f'timeout: the run did not reach its end within {timeout:g} s '
                               f'(simulated time {monitor.sim_time:.2f} s)', EXIT_TIMEOUT)
@@ -908,10 +956,11 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
                     if 'recorder' in group.procs:
                         _finish_recording_at(clock, executor, group, clock.sim_time)
                     break
-                if code == EXIT_BAD_INPUT and clock.next <= 1:
-                    # refused before the run started (e.g. a busy domain): its one line
+                if code == EXIT_BAD_INPUT:
+                    # a node exits 2 only before its first step (bad parameters, a busy
+                    # domain); /clock may be another graph's, so it does not tell
                     raise LaunchError(group.last_line(name) or f"node '{name}' refused to "
-                                      'start (exit code 2)', EXIT_BAD_INPUT)
+                                      'start (exit code 2)', EXIT_BAD_INPUT, refused=True)
                 raise LaunchError(f"node '{name}' died with exit code {code}; its last log "
                                   f"lines:\n{group.tail(name)}", EXIT_NODE_DIED)
             if codes and all(c is not None for c in codes.values()):
@@ -1029,7 +1078,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             outputs.check()
             if mode != 'no-ros' and not args.prepare:
-                lease = choose_domain(args.domain_id)
+                lease = choose_domain(args.domain_id, f'--out {out}')
             outputs.prepare()
             bag = out / 'bag' if record_bag else None
             # the recorder (or, without one, the collector) is matched before step 0 and
@@ -1089,6 +1138,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_INTERRUPTED
         except LaunchError as exc:
             progress.close()
+            if exc.refused:
+                outputs.discard()
             _error(str(exc))
             return exc.code
         finally:

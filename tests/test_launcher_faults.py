@@ -147,6 +147,11 @@ BAD_FILES = [
     ('/**:\n  ros__parameters:\n    mass: "0.8"\n', "'mass' = '0.8'"),  # quoted: a string
     ('- 1\n- 2\n', 'expected a mapping of node names'),
     ('/**:\n  mass: 0.8\n', "section '/**': unexpected key 'mass'"),
+    # issue 23, item 4: PyYAML kept the last of two equal keys silently
+    ('/**:\n  ros__parameters:\n    mass: 0.8\n    mass: 0.9\n', "bad.yaml: line 4: duplicate "
+     "key 'mass' (first at line 3)"),
+    ('plant:\n  ros__parameters:\n    mass: 0.8\nplant:\n  ros__parameters:\n    mass: 0.9\n',
+     "bad.yaml: line 4: duplicate key 'plant' (first at line 1)"),
 ]
 
 

@@ -15,7 +15,8 @@ PyYAML would read ``5e-2`` as a string), else a string.  A sequence must hold on
 
 Every name is checked: an unknown parameter or node section, or a recorder parameter (set by
 the launcher's options) is refused with the closest known name; a run must have at least one
-step.  Errors are ``ScenarioError``s with a one-line message naming the file and line.
+step; a key given twice in one mapping is refused.  Errors are ``ScenarioError``s with a
+one-line message naming the file and line.
 
 Scenario files live in this package's ``config/`` folder and are installed to
 ``share/quad_bringup/config`` (``config_dir``).
@@ -230,8 +231,12 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict:
         if not isinstance(key_node, yaml.ScalarNode):
             raise ScenarioError(f'line {key_node.start_mark.line + 1}: a key must be a name')
         key = str(key_node.value)
+        line = key_node.start_mark.line + 1
+        if key in out:   # PyYAML keeps the last silently: a typo'd override would go unseen
+            raise ScenarioError(f'line {line}: duplicate key {key!r} (first at line '
+                                f'{out.lines[key]}): give each name once')
         out[key] = loader.construct_object(value_node, deep=True)
-        out.lines[key] = key_node.start_mark.line + 1
+        out.lines[key] = line
     return out
 
 

@@ -101,6 +101,11 @@ BAD_ARGUMENTS = [
     (['--set', 'run_json={}'], 'stores the run description'),
     (['--scenario', 'papr'], "unknown scenario 'papr' (did you mean 'paper'?)"),
     (['--params', 'no/such.yaml'], 'does not exist'),
+    (['--scenario', 'no/such.yaml'], "scenario file 'no/such.yaml' does not exist"),
+    # issue 23, item 5: an existing path that is not a scenario said "does not exist"
+    (['--scenario', '/etc/passwd'], "--scenario '/etc/passwd' is a file, not a scenario"),
+    (['--scenario', '/'], "--scenario '/' is a folder, not a scenario"),
+    (['--scenario', '/dev/null'], "--scenario '/dev/null' is a special file, not a scenario"),
     (['--domain-id', '300'], 'argument --domain-id'),
     (['--without', 'plant'], '--without needs a graph'),
     (['--no-such-option'], 'unrecognized arguments'),

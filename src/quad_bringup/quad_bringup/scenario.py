@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import re
 import sys
 from pathlib import Path
@@ -116,6 +117,11 @@ def scenario_path(name_or_path: str | Path) -> Path:
     candidate = config_dir() / f'{name_or_path}.yaml'
     if candidate.exists():
         return candidate
+    if os.path.lexists(p) and not (p.suffix in ('.yaml', '.yml') and p.is_file()):
+        what = ('a folder' if p.is_dir() else 'a file' if p.is_file()
+                else 'a special file' if p.exists() else 'a dangling symlink')
+        raise ScenarioError(f'--scenario {str(name_or_path)!r} is {what}, not a scenario: give '
+                            'a scenario name or a ROS 2 params file ending in .yaml or .yml')
     if p.suffix in ('.yaml', '.yml') or '/' in str(name_or_path):
         raise ScenarioError(f'scenario file {str(name_or_path)!r} does not exist')
     known = scenario_names()

@@ -254,3 +254,42 @@ def test_command_line(tmp_path, capsys):
     assert sweep.main(['run', '--controllers', 'nope', '--out', str(out)]) == 2
     assert sweep.main(['report', '--table', str(out), '--out', str(tmp_path / 'docs')]) == 0
     assert (tmp_path / 'docs' / 'study.md').exists()
+
+
+@pytest.mark.parametrize('to', ['process', 'group'])
+def test_ctrl_c_gives_one_line_exit_130_and_keeps_the_finished_cases(tmp_path, to):
+    """Issue 23, item 6: SIGINT to a running ``quad-sweep run`` (``process``: to the sweep
+    alone; ``group``: to its whole process group, its dask workers too, as a terminal's
+    Ctrl-C does) printed KeyboardInterrupt tracebacks.  Now: one line, exit 130, and the
+    cases finished so far stay in the parts folder, where a re-run finds them."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path / 't.parquet'
+    exe = Path(sys.executable).with_name('quad-sweep')
+    proc = subprocess.Popen([str(exe), 'run', '--seeds', '6', '--w20', '0,10', '--controllers',
+                             'eso_mpc', '--set', 'duration=3', '--set', 'wind_start=1',
+                             '--set', 'wind_end=2', '--workers', '2', '--out', str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        first = proc.stdout.readline()        # a case has finished: the sweep runs
+        assert first.startswith('[1/12] '), first
+        (os.killpg if to == 'group' else os.kill)(proc.pid, signal.SIGINT)
+        rest, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(10)
+    assert proc.returncode == 130, err
+    assert 'Traceback' not in err and 'KeyboardInterrupt' not in err, err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith('quad-sweep: interrupted; '), err
+    parts = sorted(study.parts_dir(out).glob('*.json'))
+    assert 1 <= len(parts) < 12
+    assert f'{len(parts)} finished case' in lines[0], lines[0]
+    assert len(study.load_table(out)) == len(parts)   # what a re-run skips
+    assert 'cases:' not in rest   # no summary line of a whole sweep

@@ -60,8 +60,10 @@ import json
 import logging
 import math
 import os
+import signal
 import socket
 import sys
+import threading
 import time
 import traceback
 import uuid
@@ -84,6 +86,7 @@ from quad_analysis.study import (
     key_of,
     load_table,
     merge,
+    parts_dir,
     report,
     write_part,
 )
@@ -265,9 +268,19 @@ def _cluster(scheduler: str | None, workers: int | None):
     if scheduler:
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=':0',  # a free port (None still binds 8787)
-                           silence_logs=logging.ERROR)
+    # the worker processes start with SIGINT ignored (an ignored signal stays ignored across
+    # exec, and Python then installs no KeyboardInterrupt): a Ctrl-C, which the terminal sends
+    # to the whole process group, stops the sweep through this process alone, instead of
+    # each worker printing its own KeyboardInterrupt traceback
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=':0',  # a free port (None still binds 8787)
+                               silence_logs=logging.ERROR)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
 
 
@@ -412,9 +425,20 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _first_interrupt_only(signum: int, frame: Any) -> None:  # noqa: ARG001
+    """SIGINT: a KeyboardInterrupt the first time; later ones (while the cluster shuts
+    down) are ignored, so a second Ctrl-C cannot cut the clean-up short with a traceback.
+    The cluster's own logging is switched off too: the interrupted wait and the shutdown make
+    dask and tornado log errors that say nothing to the user."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    logging.disable(logging.CRITICAL)
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Exit codes: 0 every case ok (or, with ``--allow-unstable``, none raised), 1 some case
-    not ok (unstable, diverged, error), 2 bad arguments or an unreadable table (one line)."""
+    not ok (unstable, diverged, error), 2 bad arguments or an unreadable table (one line),
+    130 interrupted (Ctrl-C: one line; the finished cases stay in ``<out>.parts``)."""
     args = build_parser().parse_args(argv)
     if args.command == 'report':
         try:
@@ -456,8 +480,20 @@ def main(argv: Sequence[str] | None = None) -> int:
               f'{row["status"]}' + (f' ({row["failure"]})' if row.get('failure') else ''),
               flush=True)
 
-    summary = run_sweep(cases, args.out, scheduler=args.scheduler, workers=args.workers,
-                        retry_errors=args.retry_errors, progress=progress)
+    previous = signal.signal(signal.SIGINT, _first_interrupt_only)
+    try:
+        summary = run_sweep(cases, args.out, scheduler=args.scheduler, workers=args.workers,
+                            retry_errors=args.retry_errors, progress=progress)
+    except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)   # the cluster is stopped already
+        kept = len(list(parts_dir(args.out).glob('*.json'))) \
+            if parts_dir(args.out).is_dir() else 0
+        print(f'quad-sweep: interrupted; {kept} finished case{"" if kept == 1 else "s"} kept in '
+              f'{parts_dir(args.out)} (the same command again runs only the rest)',
+              file=sys.stderr)
+        return exit_codes.INTERRUPTED
+    finally:
+        signal.signal(signal.SIGINT, previous)
     print(f'{summary["cases"]} cases: {summary["skipped"]} already done, {summary["ran"]} run '
           f'({summary["not_ok"]} not ok) in {summary["wall_time"]:.1f} s -> {summary["table"]}')
     if args.allow_unstable and not summary.get('errors', summary['not_ok']):

@@ -559,6 +559,23 @@ def test_a_node_refusing_beside_another_graphs_clock_gives_exit_2(tmp_path, doma
     assert not out.exists(), sorted(p.name for p in out.iterdir())
 
 
+@pytest.mark.ros
+def test_rcl_log_files_go_with_the_run(tmp_path, domain_id):
+    """Issue 23, item 8: every process of a launch (each node, the launcher) left an rcl log
+    file in ~/.ros/log; they are in OUT/logs/ros now (ROS_LOG_DIR), one per process."""
+    home = tmp_path / 'home'
+    home.mkdir()
+    out = tmp_path / 'run'
+    res = run_launch(['--quiet', '--duration', '0.2', '--no-viz', '--out', str(out),
+                      '--domain-id', str(domain_id)], timeout=90, HOME=str(home))
+    assert res.returncode == 0, res.stderr
+    assert not (home / '.ros').exists(), sorted(str(p) for p in home.rglob('*'))
+    files = sorted((out / 'logs' / 'ros').glob('*.log'))
+    pids = {f.name.split('_')[1] for f in files}
+    assert {str(p) for p in read_pids(out).values()} < pids and len(files) == len(pids), files
+    assert len(files) == len(read_pids(out)) + 1, files    # the nodes and the launcher
+
+
 def test_an_empty_out_is_refused(tmp_path):
     """Issue 23, item 2: ``--out ''`` wrote the run into the current folder (Path('') is
     '.'); it is refused with one line, exit 2, nothing written."""

@@ -14,6 +14,13 @@ overwritten (exit 2) unless ``--force``, and no symlink inside ``--out`` is foll
 output is written under a temporary name and renamed when complete; each child dies with the
 launcher (PR_SET_PDEATHSIG); the default ROS domain is one no other launch of this user holds
 (a lock file per domain, held by the launcher and its children).
+
+Files outside --out: in the multi-process mode rcl's log file of each process goes to
+``logs/ros`` (``ROS_LOG_DIR``, unless set); a one-process run leaves one in ``~/.ros/log``.
+Fast DDS removes a participant's shared-memory segments (``/dev/shm/fastrtps_*``) when its
+process ends cleanly; a process that is killed (SIGKILL) leaves them, and they are not cleaned
+here: nothing ties a segment to its process safely while other graphs share the machine
+(``fastdds shm clean``, from a ROS install, removes the ones of dead processes).
 """
 from __future__ import annotations
 
@@ -877,6 +884,21 @@ def child_pythonpath() -> str:
     return os.pathsep.join(dirs + [d for d in inherited if d not in dirs])
 
 
+@contextlib.contextmanager
+def _environment(**values: str) -> Iterator[None]:
+    """``os.environ`` with ``values`` set inside, as it was outside."""
+    old = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 #: How often the launcher checks its children (s): often enough to notice a dead node within
 #: a fraction of a second, rarely enough to cost nothing next to the DDS traffic.
 POLL_PERIOD = 0.2
@@ -903,9 +925,14 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
                QUAD_PARENT_PID=str(os.getpid()), PYTHONPATH=child_pythonpath())
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    # rcl's log file of every process of the run (each node, this launcher) goes with the
+    # run, not into ~/.ros/log, unless the user chose a folder (ROS_LOG_DIR)
+    env.setdefault('ROS_LOG_DIR', str(log_dir / 'ros'))
     group = ProcessGroup(log_dir, env, keep_fds)
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+    with _environment(ROS_LOG_DIR=env['ROS_LOG_DIR']):   # rcl reads it at its first init
+        rclpy.init(context=ctx, domain_id=domain_id,
+                   signal_handler_options=SignalHandlerOptions.NO)
     collector = None if bag is not None else inprocess.Collector(last, dt, context=ctx)
     clock = inprocess.ClockMonitor(dt, last, context=ctx)
     monitor = collector or clock

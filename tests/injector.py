@@ -90,10 +90,12 @@ def main() -> int:
     node = rclpy.create_node('injector', namespace='quad')
     qos = QoSProfile(depth=10)
     started: list = []
-    sending: list = []      # set once rogue clocks go out: this node hears its own too
 
     def on_clock(msg: Clock) -> None:
-        if msg.clock.sec + msg.clock.nanosec * 1e-9 >= args.after and not sending:
+        # this node hears its own rogue clocks too: take only the graph's (within a day, on
+        # the 10 ms grid of the default time_step)
+        if args.after <= msg.clock.sec + msg.clock.nanosec * 1e-9 < 86400 and \
+                msg.clock.nanosec < 10**9 and msg.clock.nanosec % 10**7 == 0:
             started.append(msg)
 
     node.create_subscription(Clock, '/clock', on_clock, qos)
@@ -131,10 +133,9 @@ def main() -> int:
         end = time.monotonic() + 10.0
         while not clock_matched(node, clock, args.subscribers) and time.monotonic() < end:
             rclpy.spin_once(node, timeout_sec=0.05)
-        rclpy.spin_once(node, timeout_sec=0.0)
-        now = max(m.clock.sec * 10**9 + m.clock.nanosec for m in started)
-        sending.append(True)
         for _ in range(args.count):
+            rclpy.spin_once(node, timeout_sec=0.0)
+            now = max(m.clock.sec * 10**9 + m.clock.nanosec for m in started)
             for make in CLOCK_KINDS.values():
                 msg = Clock()
                 msg.clock.sec, msg.clock.nanosec = make(now)

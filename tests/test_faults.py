@@ -431,5 +431,9 @@ def test_rogue_clocks_are_rejected_and_the_run_is_bit_identical(tmp_path, domain
             log = (out / 'logs' / f'{node}.log').read_text()
         assert 'Traceback' not in log and 'must not be negative' not in log, (node, log[-2000:])
         for reason in CLOCK_REASONS.values():
+            if reason == 'backwards' and node == 'visualizer':
+                # a sink may lag the plant by any number of steps (it is not waited for):
+                # half a second behind the plant need not be behind its own newest time
+                continue
             assert f'rejected message on /clock as sim time ({reason}, 1 so far)' in log, \
                 (node, reason, log[-3000:])

@@ -65,6 +65,7 @@ from quad_ros.lockstep import message_class
 from quad_ros.node_main import StopFlag, make_executor, node_usage, parent_gone, wants_help
 from quad_ros.qos import ACK_EVERY, announcement_qos
 from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
+from quad_ros.sim_clock import guard_sim_time
 from quad_ros.sinks import sink_qos
 
 from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, TOPICS_KEY, BagError, BagWriter
@@ -127,6 +128,7 @@ class RecorderNode(Node):
             ('metadata_json', PARAMETERS_KEY), ('run_json', RUN_KEY)) if self.params[key]}
         self.writer.write_run_metadata({**at_open, TOPICS_KEY: names})
         self.set_stop_after(self.params['stop_after'])
+        self.sim_clock = guard_sim_time(self, self.dt, lambda: self._last_step)
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
                           if t in graph.required_topics()}
         self._optional = {self.resolve_topic_name(t.name) for t in graph.optional_topics()}

@@ -68,6 +68,7 @@ from .qos import (
     subscription_qos,
 )
 from .ros_params import declare_and_validate
+from .sim_clock import guard_sim_time
 
 #: Seconds the start-up conditions must hold before a node says it is ready.
 SETTLE = 0.25
@@ -112,6 +113,7 @@ class LockstepNode(Node):
             self.add_post_set_parameters_callback(self._on_parameters_set)
         self.dt = self.params['time_step']
         self.last_step = int(round(self.params['duration'] / self.dt))
+        self.sim_clock = guard_sim_time(self, self.dt, self.last_step)  # checks /clock
         self.core = graph.build_core(spec, self.params)
         self.expected_step = 0
         self.rejected = 0

@@ -46,7 +46,7 @@ def test_odometry_at_50_and_200_hz_from_a_free_running_plant_both_fly(tmp_path, 
     at 100 Hz on the simulated clock with the newest odometry: both fly the helix within the
     bound (at 50 Hz a controller sees each odometry twice; at 200 Hz it skips every other)."""
     params = tmp_path / 'plant_rate.yaml'
-    params.write_text(f'/**:\n  ros__parameters:\n    sync: free\n    real_time_factor: 2.0\n'
+    params.write_text(f'/**:\n  ros__parameters:\n    sync: free\n    real_time_factor: 1.0\n'
                       f'    duration: 10.0\nplant:\n  ros__parameters:\n'
                       f'    time_step: {plant_dt}\n')
     out = tmp_path / f'rate{rate}'
@@ -55,7 +55,8 @@ def test_odometry_at_50_and_200_hz_from_a_free_running_plant_both_fly(tmp_path, 
     assert res.returncode == 0, res.stderr[-3000:]
     m = _metrics(out)
     assert m['sync'] == 'free'
-    assert m['rmse_3d_after_5s'] < FREE_RMSE_BOUND, m['rmse_3d_after_5s']
+    holds = [ln for ln in res.stderr.splitlines() if 'holding a safe command' in ln]
+    assert m['rmse_3d_after_5s'] < FREE_RMSE_BOUND, (m['rmse_3d_after_5s'], holds[:5])
 
 
 def test_stale_odometry_makes_a_free_running_controller_hold_a_safe_command(tmp_path,

@@ -336,3 +336,37 @@ def test_a_timer_driven_replacement_is_told_to_run_free(tmp_path, domain_id):
     lines = [ln for ln in log.read_text().splitlines() if 'sent nothing for step 0' in ln]
     assert len(lines) == 1 and '/quad/control' in lines[0] and 'sync=free' in lines[0], lines
     assert took < 15, took
+
+
+def test_a_node_restarted_mid_run_is_refused_in_one_line(tmp_path, domain_id):
+    """The wind node killed at about 1 s of a paced run and started again: the new one sees
+    step k > 0 first, cannot take part in the lockstep from there, and exits 2 with one line
+    saying so and naming sync=free, instead of waiting silently."""
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / 'run'
+    children = launching.Children()
+    cmd = [sys.executable, '-m', graph.WIND.module, '--ros-args', '-r', '__ns:=/quad',
+           '--params-file', str(out / 'parameters.yaml')]
+    try:
+        children.start(launching.launch_cmd(
+            '--in-process', '--no-record', '--duration', '30', '--real-time-factor', '1',
+            '--timeout', '60', '--domain-id', str(domain_id), '--without', 'wind', '--out',
+            str(out)), out=out, log=tmp_path / 'launch.log')
+        launching.wait_for(lambda: (out / 'parameters.yaml').exists(), 60, 'parameters.yaml')
+        first = children.start(cmd, domain=domain_id, log=tmp_path / 'wind1.log')
+        launching.wait_for(lambda: 'step 0' in (tmp_path / 'launch.log').read_text(), 60,
+                           'the run to start')
+        time.sleep(1.0)
+        first.kill()
+        first.wait(timeout=10)
+        second = subprocess.run(cmd, env=launching.env(domain_id), capture_output=True,
+                                text=True, timeout=60)
+    finally:
+        children.close()
+    assert second.returncode == 2, second.stderr[-2000:]
+    lines = [ln for ln in second.stderr.splitlines() if ln.startswith('wind: ')]
+    assert len(lines) == 1 and 'joined a run already at step' in lines[0], second.stderr[-2000:]
+    assert 'sync=free' in lines[0]

@@ -64,6 +64,7 @@ from .qos import (
     announcement_qos,
     announcement_subscription_qos,
     free_subscription_qos,
+    join_probe_qos,
     publisher_qos,
     subscription_qos,
 )
@@ -156,6 +157,12 @@ class LockstepNode(Node):
                 message_class(topic.type), topic.name, callback, sub_qos, raw=True)
         self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
                                                 announcement_qos())
+        # a node that joins a lockstep run under way learns it from the /clock history
+        self._join_probe = None
+        if not self.free and not spec.lead_outputs:
+            self._join_probe = self.create_subscription(
+                message_class(topics.CLOCK_TYPE), topics.CLOCK.name, self._on_join_probe,
+                join_probe_qos(), raw=True)
         # two copies of this node (two `ros2 run`s): the earlier claim stays, the later exits
         self._claim = (time.time_ns(), os.getpid())
         self._fqn = f'{self.get_namespace().rstrip("/")}/{self.get_name()}'
@@ -437,6 +444,26 @@ class LockstepNode(Node):
         if len(self._inbox) == self._n_inputs and self.ready:
             self._run_held(k)
 
+    def _on_join_probe(self, buf: bytes) -> None:
+        """The plant's /clock history (transient local): a step after 0 before this node has
+        answered step 0 means it joined a run under way (step 1 needs every node's step 0).
+        The lockstep cannot take it in (its core would start from another state than the
+        run's, and the step it waits for went out before it subscribed), so it is refused in
+        one line instead of waiting for ever."""
+        try:
+            k = codecs.parse_clock(buf, self.dt)
+        except (MessageError, ValueError, OverflowError):
+            return
+        if k <= 0 or self.expected_step != 0 or self._inbox or self.finished:
+            return
+        name = topics.CLOCK.name
+        if len(publishers_of(self, name)) != 1:
+            return              # not the run's plant alone: a rogue clock proves nothing
+        self.fail(f'joined a run already at step {k} on domain {self._domain()} ({name}): a '
+                  'node cannot join the lockstep after step 0; restart the whole graph, or '
+                  'run it free (--set sync=free), where a node may join at any time',
+                  exit_codes.BAD_INPUT)
+
     def _run_held(self, k: int) -> None:
         inputs, self._inbox = self._inbox, {}
         self._last_raw, self._held_raw = self._held_raw, {}
@@ -485,6 +512,9 @@ class LockstepNode(Node):
         for key, pub, encode in self._step_outputs:
             pub.publish(encode(k, values[key]))
         self.expected_step = k + 1
+        if self._join_probe is not None:      # in the run from step 0: no late join
+            self.destroy_subscription(self._join_probe)
+            self._join_probe = None
         self._last_progress = time.monotonic()
         failure = getattr(self.core, 'failure', None)
         if failure is not None:

@@ -50,6 +50,14 @@ def free_subscription_qos() -> QoSProfile:
                       durability=DurabilityPolicy.VOLATILE)
 
 
+def join_probe_qos() -> QoSProfile:
+    """A lockstep node's look at the plant's /clock history at start-up: reliable,
+    transient local, the newest only (a node that joins late sees the step the run is at)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 def announcement_qos() -> QoSProfile:
     """Reliable, transient local, depth 1: what an announcer offers (its latest announcement,
     also to a subscriber that matches later)."""

@@ -431,9 +431,12 @@ def test_rogue_clocks_are_rejected_and_the_run_is_bit_identical(tmp_path, domain
             log = (out / 'logs' / f'{node}.log').read_text()
         assert 'Traceback' not in log and 'must not be negative' not in log, (node, log[-2000:])
         for reason in CLOCK_REASONS.values():
-            if reason == 'backwards' and node == 'visualizer':
-                # a sink may lag the plant by any number of steps (it is not waited for):
-                # half a second behind the plant need not be behind its own newest time
+            if reason == 'backwards' and node != 'plant':
+                # 'half a second behind the plant' is behind the plant's own clock, which the
+                # plant sets; another node's clock may lag the plant (a sink is not waited
+                # for, and a loaded CI machine delays any process's /clock), so there the
+                # rogue time need not be behind its newest: taking it moves that clock
+                # forward to a step of the run, harmless (CI saw the wind node take it)
                 continue
             assert f'rejected message on /clock as sim time ({reason}, 1 so far)' in log, \
                 (node, reason, log[-3000:])

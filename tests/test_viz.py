@@ -41,6 +41,21 @@ def _decode_bag(path):
     return out, channels
 
 
+#: How far a bag time (the recorder's receive time on the simulated clock) may be from the
+#: message's own stamp: the plant runs at most MAX_LEAD = 200 steps (2 s) ahead of the
+#: recorder, and a message may arrive just before the /clock of its step.
+RECEIVE_SLACK_NS = 2_000_000_000
+
+
+def _assert_receive_times(messages, stamp_of=lambda m: m.header.stamp) -> None:
+    """Bag times in order, each within RECEIVE_SLACK_NS of the message's header stamp."""
+    times = [t for t, _ in messages]
+    assert times == sorted(times), times[:10]
+    for t, m in messages:
+        st = stamp_of(m)
+        assert abs(t - (st.sec * 10**9 + st.nanosec)) <= RECEIVE_SLACK_NS, (t, st)
+
+
 @pytest.mark.ros
 def test_visualizer_in_the_graph_and_the_bag_shows_the_vehicle(tmp_path, domain_id):
     import rclpy
@@ -133,7 +148,9 @@ def test_visualizer_in_the_graph_and_the_bag_shows_the_vehicle(tmp_path, domain_
     # the paths: one message per 10 steps, growing by one pose, ending at the vehicle
     for name, source in (('/quad/viz/path', truth), ('/quad/viz/reference_path', reference)):
         paths = msgs[name]
-        assert [t for t, _ in paths] == [10 * j * 10_000_000 for j in range(FRAMES)]
+        assert [p.header.stamp.sec * 10**9 + p.header.stamp.nanosec for _, p in paths] == \
+            [10 * j * 10_000_000 for j in range(FRAMES)]
+        _assert_receive_times(paths)
         assert [len(p.poses) for _, p in paths] == list(range(1, FRAMES + 1))
         last = paths[-1][1]
         assert last.header.frame_id == 'world'
@@ -150,7 +167,9 @@ def test_visualizer_in_the_graph_and_the_bag_shows_the_vehicle(tmp_path, domain_
     markers = msgs['/quad/viz/markers']
     assert len(markers) == FRAMES
     t_last, last = markers[-1]
-    assert t_last == LAST * 10_000_000
+    stamp = last.markers[0].header.stamp
+    assert stamp.sec * 10**9 + stamp.nanosec == LAST * 10_000_000
+    _assert_receive_times(markers, lambda m: m.markers[0].header.stamp)
     assert sorted((m.ns, m.id) for m in last.markers) == sorted(
         [('body', 0), ('wind', 0)] + [(ns, i) for ns in ('arms', 'rotors') for i in range(1, 5)])
     odom = truth[LAST][1].pose.pose

@@ -447,7 +447,8 @@ def _peak(r: dict, steps: int) -> dict:
 
 def _analyze(runner: Runner, code: str, bag: Path, out: Path) -> dict:
     """quad-analyze (figures and metrics) of one bag in a fresh process: peak RSS, wall."""
-    module = 'quad_analysis.analyze' if code == 'new' else 'quad_bringup.analyze'
+    layered = code == 'new' or (runner.args.old / 'src' / 'quad_analysis').is_dir()
+    module = 'quad_analysis.analyze' if layered else 'quad_bringup.analyze'
     env = runner.env_new if code == 'new' else runner.env_old
     log = out.with_suffix('.log')
     with open(log, 'wb') as f:

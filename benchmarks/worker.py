@@ -295,8 +295,15 @@ def task_noros(cfg: dict) -> dict:
     return out
 
 
+def _layered(code: str) -> bool:
+    """The code under test has the layered packages (quad_recording, quad_bringup.inprocess):
+    the current code, or an older checkout after the restructure (6ac65ac had neither)."""
+    import importlib.util
+    return code == 'new' or importlib.util.find_spec('quad_recording') is not None
+
+
 def _patch_bag_writer(code: str, timers: dict) -> None:
-    module = 'quad_recording.bag_writer' if code == 'new' else 'quad_bringup.bag'
+    module = 'quad_recording.bag_writer' if _layered(code) else 'quad_bringup.bag'
     cls = __import__(module, fromlist=['BagWriter']).BagWriter
     write, close = cls.write_connection, cls.close
     now = time.perf_counter
@@ -329,7 +336,7 @@ def task_graph(cfg: dict) -> dict:
             captured.append(self)
         Node.__init__ = init
     hook = (lambda: described.extend(describe_nodes(captured))) if cfg.get('describe') else None
-    if code == 'new':
+    if _layered(code):
         from quad_bringup import inprocess as monitor_home
     else:
         from quad_bringup import graph as monitor_home  # type: ignore[no-redef]

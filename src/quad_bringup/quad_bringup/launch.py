@@ -605,7 +605,8 @@ def _recorder_overrides(bag: Path | None, storage: str, params: dict, run_info: 
     return {'bag_path': str(bag), 'storage': storage,
             'metadata_json': json.dumps(scenario.flat(params)),
             'run_json': json.dumps(run_info), 'stop_after': last_step_time,
-            'time_step': params['plant']['time_step']}
+            'time_step': params['plant']['time_step'],
+            'startup_timeout': params['plant']['startup_timeout']}
 
 
 def _prepare_only(outputs: 'Outputs', params: dict, params_file: Path, run_info: dict,

@@ -14,8 +14,9 @@ RECORDER = (
              "bag as custom data 'quad_eso_mpc.parameters' ('' = none)"),
     str_spec('run_json', '', 'JSON object describing the run (scenario, seed, parameter_hash, '
              "wall_time, ...), stored as custom data 'quad_eso_mpc.run' ('' = none)"),
-    # the step grid of the run (the same spec the lockstep nodes declare)
+    # the step grid of the run and the start-up limit (the specs the lockstep nodes declare)
     specs_by_name(LOCKSTEP)['time_step'],
+    specs_by_name(LOCKSTEP)['startup_timeout'],
     float_spec('stop_after', 0.0, 'finish (close the bag; the executable exits) once the step '
                'sequence of every recorded step topic reaches this simulated time (0 = record '
                'until shutdown)', 's', 0.0, 1e9),

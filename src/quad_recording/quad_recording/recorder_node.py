@@ -106,6 +106,9 @@ class RecorderNode(Node):
         self._wall_first: float | None = None
         self._wall_last: float | None = None
         self._wall_start = time.time()
+        self._started = time.monotonic()
+        #: why the recorder gave up (start-up timeout), printed as its one line, exit 1
+        self.failure: str | None = None
         self._last_step: int | None = None
         self.sequences: dict[str, StepSequence] = {}
         self._names: dict[str, topics.Topic] = {}
@@ -183,6 +186,15 @@ class RecorderNode(Node):
                     self._advanced()
             if count < 1 and name in self._required:
                 matched = False
+        limit = self.params['startup_timeout']
+        if not matched and not self.ready and limit > 0.0 and self.failure is None \
+                and time.monotonic() - self._started > limit:
+            missing = sorted(n for n in self._required
+                             if n not in self._subs or self._subs[n].get_publisher_count() < 1)
+            self.failure = (f'not started within startup_timeout = {limit:g} s on domain '
+                            f'{self.context.get_domain_id()}: no publisher of '
+                            f'{", ".join(missing)}')
+            self.get_logger().error(self.failure)
         if matched and not self.ready:
             self.ready = True
             self._ready_pub.publish(String(data=self.get_name()))
@@ -431,8 +443,12 @@ def main(args: list[str] | None = None) -> int:
             node = RecorderNode()
             executor = make_executor()
             executor.add_node(node)
-            spin_until_stopped(executor, stop, lambda: node.finished)
+            spin_until_stopped(executor, stop,
+                               lambda: node.finished or node.failure is not None)
             drain(executor, node)
+            if node.failure is not None:
+                print(f'{NODE_NAME}: {node.failure}', file=sys.stderr)
+                code = exit_codes.FAILED
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except SystemExit as exc:  # parameter errors, already logged

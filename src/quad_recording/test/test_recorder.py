@@ -319,3 +319,24 @@ def test_process_rejects_bad_parameters(tmp_path):
     assert proc.returncode == 2, text
     assert "invalid parameter 'storage' = 'zip'" in text and 'Traceback' not in text
     assert not (tmp_path / 'bag').exists()
+
+
+def test_a_recorder_alone_gives_up_after_its_startup_timeout(tmp_path):
+    """``ros2 run quad_recording recorder`` on a domain without a graph, startup_timeout 2 s:
+    it does not wait for ever; it exits 1 within seconds with one line naming the topics
+    that have no publisher, and the (empty) bag is closed and readable as a folder."""
+    bag = tmp_path / 'bag'
+    start = time.monotonic()
+    proc = _start_recorder(bag, _domain(), '-p', 'startup_timeout:=2.0')
+    try:
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        _stop(proc)
+    took = time.monotonic() - start
+    text = out.decode(errors='replace')
+    assert proc.returncode == 1, text
+    lines = [ln for ln in text.splitlines() if ln.startswith('recorder: ')]
+    assert len(lines) == 1 and 'not started within startup_timeout = 2 s' in lines[0], text
+    assert '/quad/control' in lines[0], lines[0]
+    assert took < 30, took
+    assert (bag / 'metadata.yaml').exists()

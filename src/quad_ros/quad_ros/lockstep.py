@@ -320,8 +320,10 @@ class LockstepNode(Node):
             self._run_held(self.expected_step)
 
     # --- input side ---------------------------------------------------------------------------
-    def _callback(self, topic: Topic) -> Callable[[bytes], None]:
-        decode = codecs.topic_decoder(topic, self.dt)
+    def _checked(self, topic: Topic, decode: codecs.Decoder,
+                 take: Callable[[str, int, Any, bytes], None]) -> Callable[[bytes], None]:
+        """The raw callback of ``topic``: decode, check as every consumer does (e.g. a unit
+        quaternion), reject the malformed (counted, logged), hand the rest to ``take``."""
         view = input_view(topic.type)
         key = topic.key
 
@@ -333,30 +335,25 @@ class LockstepNode(Node):
             except (MessageError, ValueError, TypeError, OverflowError) as exc:
                 self.reject(topic, 'malformed', str(exc))
                 return
-            self.offer(topic, key, k, value, buf)
+            take(key, k, value, buf)
         return callback
+
+    def _callback(self, topic: Topic) -> Callable[[bytes], None]:
+        """Lockstep: each message is offered for the step of its stamp."""
+        def take(key: str, k: int, value: Any, buf: bytes) -> None:
+            self.offer(topic, key, k, value, buf)
+        return self._checked(topic, codecs.topic_decoder(topic, self.dt), take)
 
     # --- free running -------------------------------------------------------------------------
     def _free_callback(self, topic: Topic) -> Callable[[bytes], None]:
         """Keep the newest well-formed message of ``topic`` and its stamp (any stamp)."""
-        decode = codecs.free_decoder(topic)
-        view = input_view(topic.type)
-        key = topic.key
-
-        def callback(buf: bytes) -> None:
-            try:
-                k, value = decode(buf)
-                if view is not None:
-                    value = view(value)
-            except (MessageError, ValueError, TypeError, OverflowError) as exc:
-                self.reject(topic, 'malformed', str(exc))
-                return
-            self._newest[key] = (k, value)      # k: the stamp in nanoseconds
+        def take(key: str, stamp_ns: int, value: Any, buf: bytes) -> None:
+            self._newest[key] = (stamp_ns, value)
             if self._last_free_step < 0 and self.ready:
                 # step 0 as soon as its inputs are in: the simulated clock stands until the
                 # free plant has a first control and wind, so no timer would fire before
                 self._free_tick()
-        return callback
+        return self._checked(topic, codecs.free_decoder(topic), take)
 
     def safe_outputs(self, k: int) -> dict[str, Any] | None:
         """What a free-running node publishes for step ``k`` when its odometry is older than

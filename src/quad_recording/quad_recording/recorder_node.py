@@ -5,8 +5,8 @@ round trip), reliable and KEEP_ALL.  Each topic is subscribed once its first pub
 discovered, with the durability that publisher offers (transient local for the graph's own
 nodes, whose history then covers a recorder that matches late; volatile for a default-QoS
 node of a user), as ``ros2 bag record`` adapts its QoS.  The recorder records what the graph
-carries, as rosbag2 does: every message, whatever its content; a message whose step time
-cannot be read is recorded at node time and counted.  No message content can crash it.
+carries, as rosbag2 does: every message, whatever its content; a step message whose step
+time cannot be read is recorded all the same (not as a step) and counted.  No message content can crash it.
 
 Each step message's step is read from its header stamp in the CDR bytes
 (``quad_ros.cdr.stamp_reader``).  For every step topic and /clock the recorder follows the
@@ -19,9 +19,9 @@ run's own step sequence (``quad_common.steps``):
   a recorder that falls behind (a stalled process) slows the run instead of losing messages;
 * it finishes (closes the bag; the executable exits 0) once every topic's sequence reaches
   ``stop_after`` (seconds, the run's last step time): stamps in the future do not count.
-* an optional topic (``graph.optional_topics``: only sinks read it) counts for both once it
-  has delivered a step and while its publisher is there; one never published is absent
-  (``steps.waited``), so a user's node that publishes only what the lockstep reads is enough.
+* an optional topic (``graph.optional_topics``: only sinks read it) counts for both while it
+  has a matched publisher; one never published is absent (``steps.waited``), so a user's node
+  that publishes only what the lockstep reads is enough.
 
 Bag timestamps are receive times on the simulated clock, as ``ros2 bag record
 --use-sim-time`` logs them: the newest step of the run's own /clock sequence when the message

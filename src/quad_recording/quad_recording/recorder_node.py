@@ -6,7 +6,8 @@ discovered, with the durability that publisher offers (transient local for the g
 nodes, whose history then covers a recorder that matches late; volatile for a default-QoS
 node of a user), as ``ros2 bag record`` adapts its QoS.  The recorder records what the graph
 carries, as rosbag2 does: every message, whatever its content; a step message whose step
-time cannot be read is recorded all the same (not as a step) and counted.  No message content can crash it.
+time cannot be read is recorded all the same (not as a step) and counted.  No message
+content can crash it.
 
 Each step message's step is read from its header stamp in the CDR bytes
 (``quad_ros.cdr.stamp_reader``).  For every step topic and /clock the recorder follows the

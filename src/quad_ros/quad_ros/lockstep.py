@@ -266,7 +266,11 @@ class LockstepNode(Node):
             # must be matched (discovery is asymmetric: found is not yet matched)
             need = self.expected_subscribers(topic)
             found = self.get_subscriptions_info_by_topic(name)
+            # another lockstep node that the table does not list as a consumer (its guarded
+            # /clock, its join probe) never stands in for one, nor does a sink
+            others = set(graph.GRAPH_NODES) - {n.name for n in graph.subscribers_of(topic)}
             consumers = sum(1 for i in found if i.node_name not in graph.SINK_NAMES
+                            and i.node_name not in others
                             and '_UNKNOWN_' not in i.node_name)
             matched = pub.get_subscription_count()
             if consumers < need:

@@ -96,6 +96,23 @@ def inject(mode: str, domain: int, *extra: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def launch_beside_rogue(launch_args: list[str], out: Path, domain: int, rogue: list[str],
+                        timeout: float = 120.0) -> tuple[str, str, int, str, str]:
+    """A launch with ``injector.py`` ``rogue`` beside it on ``domain``, both ended (and the
+    launch's children) whatever happens: (rogue stdout, rogue stderr, launch exit code,
+    launch stdout, launch stderr)."""
+    proc = start_launch(launch_args, out, domain)
+    injector = inject(rogue[0], domain, *rogue[1:])
+    try:
+        r_out, r_err = injector.communicate(timeout=90)
+        code, stdout, err = finish(proc, timeout)
+    finally:
+        stop_tree(injector)
+        stop_tree(proc)
+        kill_recorded_children(out)
+    return r_out, r_err, code, stdout, err
+
+
 SHORT = {'duration': 6.0, 'wind_start': 1.0, 'wind_end': 5.0}
 SHORT_ARGS = ['--duration', '6', '--set', 'wind_start=1.0', '--set', 'wind_end=5.0']
 
@@ -163,15 +180,9 @@ def test_a_flood_of_stale_duplicates_leaves_the_run_bit_identical(tmp_path, doma
     and is what the spoof test below checks; CI once hit exactly that race when the flood
     began at the first /clock."""
     out = tmp_path / 'run'
-    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '1'], out, domain_id)
-    rogue = inject('flood', domain_id, '--seconds', '3', '--after', '0.5')
-    try:
-        r_out, r_err = rogue.communicate(timeout=90)
-        code, _, err = finish(proc, 120)
-    finally:
-        stop_tree(rogue)
-        stop_tree(proc)
-        kill_recorded_children(out)
+    r_out, r_err, code, _, err = launch_beside_rogue(
+        [*SHORT_ARGS, '--real-time-factor', '1'], out, domain_id,
+        ['flood', '--seconds', '3', '--after', '0.5'])
     sent = int(r_out.split()[-1])
     assert sent > 2000, (r_out, r_err)
     assert code == 0, err
@@ -186,16 +197,9 @@ def test_a_spoofed_odometry_one_step_ahead_ends_the_run_loudly(tmp_path, domain_
     (exit 1), not at the launcher's timeout."""
     out = tmp_path / 'run'
     start = time.monotonic()
-    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '1', '--timeout', '120'], out,
-                        domain_id)
-    rogue = inject('spoof', domain_id, '--count', '3')
-    try:
-        rogue.communicate(timeout=90)
-        code, _, err = finish(proc, 150)
-    finally:
-        stop_tree(rogue)
-        stop_tree(proc)
-        kill_recorded_children(out)
+    _, _, code, _, err = launch_beside_rogue(
+        [*SHORT_ARGS, '--real-time-factor', '1', '--timeout', '120'], out, domain_id,
+        ['spoof', '--count', '3'], timeout=150)
     took = time.monotonic() - start
     if code == 0:
         # every spoof arrived while no node waited for its step (all rejected as premature
@@ -214,15 +218,8 @@ def test_malformed_messages_are_rejected_and_the_run_is_whole(tmp_path, domain_i
     reject them, the recorder (or the collector) survives, the run's results are exact."""
     out = tmp_path / 'run'
     extra = [] if record else ['--no-record']
-    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '2', *extra], out, domain_id)
-    rogue = inject('malformed', domain_id)
-    try:
-        r_out, _ = rogue.communicate(timeout=90)
-        code, _, err = finish(proc, 120)
-    finally:
-        stop_tree(rogue)
-        stop_tree(proc)
-        kill_recorded_children(out)
+    r_out, _, code, _, err = launch_beside_rogue(
+        [*SHORT_ARGS, '--real-time-factor', '2', *extra], out, domain_id, ['malformed'])
     assert r_out.strip() == 'sent 4'
     assert code == 0, err
     assert_same_run(out, SHORT)
@@ -233,15 +230,8 @@ def test_malformed_messages_are_rejected_and_the_run_is_whole(tmp_path, domain_i
 # --- 6. stamps in the future ---------------------------------------------------------------------
 def test_stamps_in_the_future_do_not_end_the_recording(tmp_path, domain_id):
     out = tmp_path / 'run'
-    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '2'], out, domain_id)
-    rogue = inject('future', domain_id, '--count', '5')
-    try:
-        rogue.communicate(timeout=90)
-        code, stdout, err = finish(proc, 120)
-    finally:
-        stop_tree(rogue)
-        stop_tree(proc)
-        kill_recorded_children(out)
+    _, _, code, stdout, err = launch_beside_rogue(
+        [*SHORT_ARGS, '--real-time-factor', '2'], out, domain_id, ['future', '--count', '5'])
     assert code == 0, err
     assert_same_run(out, SHORT)
     metrics = json.loads((out / 'metrics.json').read_text())
@@ -411,15 +401,9 @@ def test_rogue_clocks_are_rejected_and_the_run_is_bit_identical(tmp_path, domain
     rounds.  Every node rejects each kind, logs it with the topic and keeps running; the run
     ends with exit 0 and the record is the undisturbed one bit for bit."""
     out = tmp_path / 'run'
-    proc = start_launch([*SHORT_ARGS, '--real-time-factor', '2', *mode], out, domain_id)
-    rogue = inject('clock', domain_id, '--after', '1.0', '--count', '3', '--subscribers', '8')
-    try:
-        r_out, r_err = rogue.communicate(timeout=90)
-        code, _, err = finish(proc, 120)
-    finally:
-        stop_tree(rogue)
-        stop_tree(proc)
-        kill_recorded_children(out)
+    r_out, r_err, code, _, err = launch_beside_rogue(
+        [*SHORT_ARGS, '--real-time-factor', '2', *mode], out, domain_id,
+        ['clock', '--after', '1.0', '--count', '3', '--subscribers', '8'])
     assert r_out.strip() == f'sent {3 * len(CLOCK_REASONS)}', (r_out, r_err)
     assert code == 0, err
     assert 'Traceback' not in err and 'must not be negative' not in err, err

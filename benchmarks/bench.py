@@ -33,7 +33,7 @@ and the largest single process, with the exact ``ru_maxrss`` from ``wait4``).
 
 Repeats are interleaved (``--repeats`` rounds over all modes, each in a rotated order), so the
 machine's drift hits every mode alike; ratios to the floor pair the runs of one round.  Then
-the memory case (issue 17): ``--memory-durations`` (default 40 and 400 s) of the paper
+the memory case: ``--memory-durations`` (default 40 and 400 s) of the paper
 scenario in the no-ROS loop, the in-process graph and ``quad-analyze`` on the in-process
 run's bag, peak RSS and its growth per step.  Writes ``benchmark.json`` and ``benchmark.md``
 into ``--out``.
@@ -378,7 +378,7 @@ def no_ros_pairs(runner: Runner, args: argparse.Namespace) -> dict:
 
 # --- memory case ----------------------------------------------------------------------------
 def memory_case(runner: Runner, args: argparse.Namespace, domains: dict[str, int]) -> dict:
-    """Peak RSS per mode at two durations, and its growth per step (issue 17).
+    """Peak RSS per mode at two durations, and its growth per step.
 
     ``--memory-repeats`` rounds; a peak varies by a few MB from run to run (thread stacks,
     DDS, the heap's layout), which over 36,000 steps is about 100 bytes per step, so each
@@ -618,7 +618,7 @@ def markdown(doc: dict) -> str:
     mem = doc.get('memory')
     if mem:
         a, b = mem['durations']
-        lines += ['', f'## Memory: peak RSS at {a:g} s and {b:g} s simulated (issue 17)', '',
+        lines += ['', f'## Memory: peak RSS at {a:g} s and {b:g} s simulated', '',
                   f'| mode | peak at {a:g} s (MB) | peak at {b:g} s (MB) | growth per step '
                   '(bytes): median (each round) | wall at the longer run (s) |',
                   '|---|---|---|---|---|']

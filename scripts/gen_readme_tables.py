@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Regenerate the README's node, topic and parameter tables from the code that defines them.
+"""Regenerate the generated tables and lists of README.md and docs/ from the code.
 
-The tables sit between ``<!-- BEGIN name -->`` and ``<!-- END name -->`` markers (README.md
-and docs/architecture.md); this script rewrites them from the node table
-(``quad_common.graph``), the topic table (``quad_common.topics``), the parameter groups and the
-role registries.  A test checks that the files are up to date (``--check``).
+They sit between ``<!-- BEGIN name -->`` and ``<!-- END name -->`` markers (README.md and any
+docs/*.md); this script rewrites them from the node table (``quad_common.graph``), the topic
+table (``quad_common.topics``), the parameter groups, the role registries, the scenario folder
+and the packages' console scripts.  A test checks that the files are up to date (``--check``).
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from pathlib import Path
 from quad_common import graph, topics
 
 ROOT = Path(__file__).resolve().parents[1]
-FILES = (ROOT / 'README.md', ROOT / 'docs' / 'architecture.md')
+FILES = (ROOT / 'README.md', *sorted((ROOT / 'docs').glob('*.md')))
 
 
 def node_table() -> str:
@@ -89,8 +89,37 @@ def registry_table() -> str:
     return '\n'.join(rows)
 
 
-TABLES = {'nodes': node_table, 'topics': topic_table, 'parameters': parameter_table,
-          'registries': registry_table}
+def readme_nodes() -> str:
+    """The README's short node table: name, how ``ros2 run`` starts it, what it does."""
+    rows = ['| node | `ros2 run` | role |', '|---|---|---|']
+    for n in graph.NODES:
+        rows.append(f'| {n.name} | `{n.package} {n.executable}` | {n.description} |')
+    return '\n'.join(rows)
+
+
+def readme_scenarios() -> str:
+    from quad_bringup.scenario import scenario_names
+    names = ', '.join(f'`{n}`' for n in scenario_names())
+    return (f'Scenarios (`--scenario`; ROS 2 params files in `src/quad_bringup/config/`): '
+            f'{names}.')
+
+
+def console_scripts() -> list[str]:
+    """Console scripts of the project's packages that are not node executables."""
+    from importlib.metadata import distributions
+    nodes = {n.executable for n in graph.NODES}
+    return sorted({ep.name for d in distributions()
+                   if (d.metadata['Name'] or '').replace('-', '_').startswith('quad_')
+                   for ep in d.entry_points if ep.group == 'console_scripts'} - nodes)
+
+
+def readme_scripts() -> str:
+    return 'Console scripts: ' + ', '.join(f'`{s}`' for s in console_scripts()) + '.'
+
+
+TABLES = {'readme-nodes': readme_nodes, 'readme-scenarios': readme_scenarios,
+          'readme-scripts': readme_scripts, 'nodes': node_table, 'topics': topic_table,
+          'parameters': parameter_table, 'registries': registry_table}
 
 
 def render(text: str) -> str:
@@ -113,7 +142,7 @@ def main(argv=None) -> int:
         text = path.read_text()
         new = render(text)
         if new != text:
-            stale.append(path.name)
+            stale.append(str(path.relative_to(ROOT)))
             if not args.check:
                 path.write_text(new)
     if args.check and stale:

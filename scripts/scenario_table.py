@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""ESO on and off on the issue-14 scenarios: paper, paper_noisy, paper_drag, realistic.
+"""ESO on and off on the paper, paper_noisy, paper_drag and realistic scenarios.
 
 Each scenario file of ``ros2_ws/config`` is flown on the no-ROS loop with seeds 1-20, with the
 observers' compensation on (the file as it is) and off (``eso_enabled: false``).  Optionally
@@ -170,7 +170,8 @@ def main() -> None:
                           f'{_f(_q(ok(rs, "true_std_x"), 0.5), 3)} / '
                           f'{_f(_q(ok(rs, "true_std_y"), 0.5), 3)} |')
     failures = sorted({_cause(r['failure']) for r in rows if r['failure']})
-    text = ['# ESO on and off on the scenarios of issue 14', '', head, '', *table, '',
+    text = ['# ESO on and off on the noise, drag and realistic scenarios', '', head, '',
+            *table, '',
             'Per axis (median RMSE over the run, `rmse_axis`), saturation, and the position '
             "observer's x and y estimates against the true disturbance "
             '(`quad_analysis.metrics.true_disturbances`: wind, rotor drag and parasitic drag) '

@@ -1,10 +1,11 @@
-"""Issue 12: the README's commands work as written (after ``make setup``).
+"""The commands of the README and of the docs it sends a newcomer to work as written (after
+``make setup``).
 
-Every command line of the README's shell code blocks is classified: the quick ones (every
+Every command line of their shell code blocks (``DOCUMENTED``) is classified: the quick ones (every
 ``--help``, every ``--no-ros`` run, ``quad-analyze`` on bags the test makes first) are run
 as written with ``bash -c`` from the repository root, and must exit 0; the others (make
 targets, graph runs of the full scenario) are named with the test that covers them instead.
-A command that fits no class fails the test, so a new README command cannot slip by.
+A command that fits no class fails the test, so a new documented command cannot slip by.
 
 "From the repository root" is a mirror of it in a temporary folder: a symlink to each
 top-level entry (``.venv`` to the venv these tests run in, as ``make setup`` makes it), so
@@ -23,6 +24,10 @@ import pytest
 from launching import ROOT, env
 
 README = ROOT / 'README.md'
+#: The README and the docs that took over its run instructions (the three modes, your own
+#: node, ros2 run and Docker).
+DOCUMENTED = (README, ROOT / 'docs' / 'running.md', ROOT / 'docs' / 'own_node.md',
+              ROOT / 'docs' / 'ros.md')
 VENV = Path(sys.executable).parent.parent
 
 #: Commands not run here, and why (the test that covers them).
@@ -33,7 +38,14 @@ NOT_QUICK = [
      'checks every path and command of docker/, hadolint lints the Dockerfile'),
     (re.compile(r'ros2_ws/launch\.py(?!.*--no-ros)(?!.*--help)'), 'a graph run of the full '
      'scenario: tests/test_graph.py and tests/test_installed.py run the graph modes'),
+    (re.compile(r"^'?ROS_DOMAIN_ID=<printed>'? .*examples/"), 'your own node beside a launch: '
+     'tests/test_own_node.py runs it as written with the printed domain'),
 ]
+
+
+def documented_commands() -> list[str]:
+    """The command lines of every file of ``DOCUMENTED``, in order."""
+    return [cmd for path in DOCUMENTED for cmd in readme_commands(path.read_text())]
 
 
 def readme_commands(text: str) -> list[str]:
@@ -61,7 +73,7 @@ def classify(cmd: str) -> str:
     for pattern, why in NOT_QUICK:
         if pattern.search(cmd):
             return why
-    raise AssertionError(f'README command fits no class (run it or say why not): {cmd}')
+    raise AssertionError(f'documented command fits no class (run it or say why not): {cmd}')
 
 
 @pytest.fixture
@@ -76,11 +88,13 @@ def repo_root(tmp_path) -> Path:
 
 
 def test_the_readme_has_commands_and_each_is_classified():
-    cmds = readme_commands(README.read_text())
+    cmds = documented_commands()
     runs = [c for c in cmds if classify(c) == 'run']
     assert len(cmds) >= 8 and len(runs) >= 4, cmds
     for cmd in cmds:
         first = shlex.split(cmd)[0]
+        if first.startswith('ROS_DOMAIN_ID='):
+            first = shlex.split(cmd)[1]
         assert first.startswith(('.venv/bin/', 'make', 'docker')), \
             f'not runnable as written after make setup (use .venv/bin/...): {cmd}'
 
@@ -89,7 +103,7 @@ def test_the_readme_has_commands_and_each_is_classified():
 def test_the_quick_readme_commands_work_as_written(repo_root, domain_id):
     e = env(domain_id)
     ran = []
-    for cmd in readme_commands(README.read_text()):
+    for cmd in documented_commands():
         if classify(cmd) != 'run':
             continue
         for bag in [w for w in shlex.split(cmd) if w.endswith('/bag')]:

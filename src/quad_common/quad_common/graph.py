@@ -3,7 +3,7 @@
 This one table is what the launcher starts, what the in-process graph builds, what the no-ROS
 loop steps (in ``STEP_ORDER``, derived here from the inputs and outputs), what each node
 subscribes and publishes, which parameters each node declares, what setup.py's entry points
-are checked against and what the README's topic table says.  No ROS import.
+are checked against and what docs/topics.md's tables say.  No ROS import.
 
 One lockstep round ``k``: the plant publishes its *lead* outputs of step ``k`` (/clock and the
 odometry), every other node answers once it holds all its inputs of step ``k``, and the plant,
@@ -62,7 +62,8 @@ PLANT = NodeSpec(
     ('vehicle', 'plant', 'lockstep'), ('quad_sim.params',),
     inputs=(T.CONTROL, T.WIND_VELOCITY), lead_outputs=(T.CLOCK, T.GROUND_TRUTH, T.ODOMETRY),
     outputs=(T.WIND_WRENCH, T.ROTOR_SPEEDS), core='quad_sim.plant_core:PlantCore',
-    description='rigid-body plant, rotor wind model, mixer; owns /clock',
+    description='rigid body, rotors (wind inflow, drag, motor lag), mixer, sensor model; owns '
+                '/clock',
     side_inputs=(T.GRAPH_READY, T.RECORD_PROGRESS))
 WIND = NodeSpec(
     'wind', 'quad_wind', 'wind', 'quad_wind.wind_node', 'quad_wind.wind_node:WindNode',
@@ -73,7 +74,7 @@ REFERENCE = NodeSpec(
     'reference', 'quad_control', 'reference', 'quad_control.reference_node',
     'quad_control.reference_node:ReferenceNode', ('reference', 'lockstep'),
     ('quad_control.references',), inputs=(T.CLOCK,), outputs=(T.REFERENCE,),
-    core='quad_control.reference_core:ReferenceCore', description='reference trajectory',
+    core='quad_control.reference_core:ReferenceCore', description='reference trajectory (helix, waypoints, missions)',
     side_inputs=T.MISSIONS)
 POSITION_CONTROLLER = NodeSpec(
     'position_controller', 'quad_control', 'position_controller', 'quad_control.position_node',

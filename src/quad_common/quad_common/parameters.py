@@ -6,7 +6,7 @@ shares are here; a role's own parameters live with the role (the plant's in ``qu
 Table 2's MPC weights with the ESO-MPC laws in ``quad_control``, ...), gathered into named
 ``ParameterGroup``s that the node table (``graph``) assigns to nodes.  The ROS nodes declare
 them with ``ParameterDescriptor``s, the no-ROS loop validates YAML against the same specs,
-and the README's parameter table is generated from them.
+and docs/parameters.md's table is generated from them.
 
 No ROS import: this module is shared by the pure cores, the nodes and the offline tools.
 """
@@ -47,7 +47,7 @@ class ParamSpec:
     mutable: bool = False
 
     def allowed(self) -> str:
-        """Human-readable allowed range, used in error messages and the README table."""
+        """Human-readable allowed range, used in error messages and docs/parameters.md."""
         if self.choices:
             return 'one of ' + ', '.join(repr(c) for c in self.choices)
         if self.type == 'bool':

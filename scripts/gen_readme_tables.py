@@ -85,7 +85,7 @@ def registry_table() -> str:
                           (ATTITUDE_LAWS, 'attitude_controller'), (SENSORS, 'sensor_model')):
         impl = '; '.join(f'`{e.name}`: {e.description}' for e in reg)
         rows.append(f'| {reg.role} | `{selector}` | {impl} |')
-    rows.append(f'| metric | (all computed) | {", ".join(f"`{m}`" for m in METRICS)} |')
+    rows.append(f'| metric | (all computed) | {", ".join(f"`{m.name}`" for m in METRICS)} |')
     return '\n'.join(rows)
 
 

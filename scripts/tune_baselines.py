@@ -200,8 +200,7 @@ def baseline(law: str) -> dict[str, Any]:
 
 def evaluate_run(job):
     """One paper-scenario run: (job, summary).  ``law`` None = the ESO-MPC defaults."""
-    from quad_analysis.metrics import compute_metrics
-    from quad_analysis.study import budget_efforts
+    from quad_analysis.metrics import budget_efforts, compute_metrics
     from quad_bringup import loop, scenario
 
     law, gain_set, w20, seed = job
@@ -394,8 +393,9 @@ def preset_text(result: Mapping[str, Any], command: str) -> str:
     poles = _pole_text(result)
     lines = [
         f"# Tuned gains of the '{law}' baseline (both loops '{law}', no observer compensation),",
-        '# as quad-sweep flies it (quad_analysis.study.CONTROLLER_PRESETS).  Generated; re-tune',
-        '# rather than edit.  Tuning command line (deterministic; run under nice -n 10 here):',
+        '# as quad-sweep flies it (quad_bringup.study_grid.CONTROLLER_PRESETS).  Generated;',
+        '# re-tune rather than edit.  Tuning command line (deterministic; run under nice -n 10',
+        '# here):',
         f'#   {command}',
         '# Method and result: docs/baseline_tuning.md.  Lowest mean RMSE over [5, 40] s on the',
         '# paper scenario, (W20 m/s, wind seed) = '

@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from quad_analysis.metrics import compute_metrics
-from quad_analysis.study import CONTROLLER_PRESETS, budget_efforts
+from quad_analysis.metrics import budget_efforts, compute_metrics
 from quad_bringup import loop, scenario, sweep
+from quad_bringup.study_grid import CONTROLLER_PRESETS
 from quad_common.graph import all_parameter_specs
 
 ROOT = Path(__file__).resolve().parents[1]

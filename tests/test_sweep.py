@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from quad_analysis import study
-from quad_analysis.metrics import compute_metrics, flatten
+from quad_analysis.metrics import budget_efforts, compute_metrics, flatten
 from quad_bringup import loop, scenario, sweep
 from quad_common.hashing import parameter_hash
 
@@ -160,9 +160,9 @@ def test_failing_cases_are_recorded_and_the_sweep_goes_on(client, tmp_path):
 
 def test_report(small_table, tmp_path):
     out, _ = small_table
-    path = study.report(out, tmp_path / 'docs')
+    path = study.report(out, tmp_path / 'docs', sweep.GRID)
     text = path.read_text()
-    assert '## Summary (README text)' in text and 'Paired win rate' in text
+    assert '## Summary' in text and 'Paired win rate' in text
     assert '| ESO-MPC (paper) | 10 | 2/2 |' in text and '| cascaded PID | 0 | 2/2 |' in text
     pngs = sorted((tmp_path / 'docs' / 'figures').glob('*.png'))
     assert [p.name for p in pngs] == ['study_max.png', 'study_rmse.png']
@@ -219,6 +219,45 @@ def test_unknown_conditions_are_refused(capsys):
     assert "unknown aerodynamics condition 'storm'" in capsys.readouterr().err
 
 
+def test_the_sweep_flies_any_registered_wind_model():
+    """A wind model registered at run time (no package file edited) is a sweep axis: its
+    case flies it, equal to the direct run with ``wind_model`` set; the Dryden short names
+    still mean dryden_paper and dryden_mil, and an unknown name is refused naming the known."""
+    from quad_common.samples import WindSample
+    from quad_wind.models import WIND_MODELS
+
+    class SteadyBreeze:
+        """1 m/s towards +x, whatever the time and the vehicle."""
+
+        def __init__(self, params):
+            pass
+
+        def step(self, t, position, velocity):
+            return WindSample(1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+
+    WIND_MODELS.register('test_breeze', SteadyBreeze, (), 'a test breeze')
+    try:
+        short = {'duration': 2.0, 'wind_start': 0.5, 'wind_end': 1.5}
+        (case,) = sweep.make_cases(seeds=(1,), w20s=(0.0,), controllers=('eso_mpc',),
+                                   forms=('test_breeze',), overrides=short)
+        assert case.parameter_overrides()['wind_model'] == 'test_breeze'
+        row = sweep.run_case(case)
+        assert row['status'] == 'ok', row['failure']
+        params = scenario.load([scenario.scenario_path('paper')],
+                               {**short, 'wind_model': 'test_breeze', 'w20': 0.0, 'seed': 1})
+        m = flatten(compute_metrics(loop.run(params), scenario.flat(params)))
+        assert row['rmse_3d'] == m['rmse_3d']
+        calm = sweep.run_case(sweep.make_cases(seeds=(1,), w20s=(0.0,), controllers=('eso_mpc',),
+                                               overrides=short)[0])
+        assert calm['rmse_3d'] != row['rmse_3d']     # the breeze did blow
+    finally:
+        WIND_MODELS.unregister('test_breeze')
+    assert [sweep.wind_model_of(f) for f in ('paper', 'mil', 'gust')] == \
+        ['dryden_paper', 'dryden_mil', 'gust']
+    with pytest.raises(ValueError, match="unknown wind model 'storm'.*gust"):
+        sweep.make_cases(seeds=(1,), w20s=(0.0,), controllers=('eso_mpc',), forms=('storm',))
+
+
 def test_a_sensor_case_through_the_cluster_equals_the_direct_run(client, tmp_path):
     out = tmp_path / 'axes.parquet'
     cases = sweep.make_cases(seeds=(2,), w20s=(10.0,), controllers=('eso_mpc',),
@@ -232,7 +271,7 @@ def test_a_sensor_case_through_the_cluster_equals_the_direct_run(client, tmp_pat
     assert row.parameter_hash == parameter_hash(scenario.flat(params))
     for k in EXACT:
         assert row[k] == m[k], k
-    e = study.budget_efforts(rec, scenario.flat(params))
+    e = budget_efforts(rec, scenario.flat(params))
     assert (row.force_effort, row.moment_effort) == (e['force_effort'], e['moment_effort'])
 
 

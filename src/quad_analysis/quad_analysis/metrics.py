@@ -1,8 +1,10 @@
 """Metrics of a run (SPEC.md section 9), from a ``RunRecord``; no ROS import.
 
-Each metric is one function registered with its unit (``@metric``) in ``METRICS``; the keys of
-metrics.json, the units of the tables and the report's columns come from that registry, so a
-new metric is one decorated function (see docs/architecture.md).
+Each metric is one function registered with its unit (``@metric``) in ``METRICS``, a
+``quad_common.registry.Registry`` like the other roles' (the entry's factory computes the value
+from a ``RunContext``; its unit is in the entry's ``extra``); the keys of metrics.json, the
+units of the tables and the report's columns come from that registry, so a new metric is one
+decorated function (see docs/architecture.md).
 
 Rows of different topics are matched by step time: stamps are rounded to integer microseconds
 and intersected (so 10.000000000001 and 9.999999999999 are the same step, and a topic that
@@ -18,7 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -28,6 +29,7 @@ import numpy as np
 from quad_common import graph
 from quad_common.hashing import parameter_hash, plain
 from quad_common.records import RunRecord
+from quad_common.registry import Registry
 from quad_common.rotations import (
     euler_from_quaternion_xyzw,
     rotation_matrix_from_quaternion_xyzw,
@@ -149,29 +151,18 @@ def true_disturbance(record: RunRecord, params: Mapping[str, Any], kind: str,
     return keys, acc
 
 
-@dataclass(frozen=True)
-class Metric:
-    """One metric: its key in metrics.json, unit, meaning and the function computing it."""
-
-    name: str
-    unit: str
-    description: str
-    compute: Callable[['RunContext'], Any]
-    #: units of the sub-keys of a metric whose value is a mapping ('' = the metric's unit)
-    sub_units: tuple[tuple[str, str], ...] = ()
-
-
-#: Every metric, in the order of metrics.json and the tables.
-METRICS: dict[str, Metric] = {}
+#: Every metric, in the order of metrics.json and the tables.  An entry's factory computes
+#: the value from a ``RunContext``; ``extra`` holds ``unit`` and ``sub_units`` (the units of
+#: the sub-keys of a metric whose value is a mapping; '' = the metric's unit).
+METRICS: Registry[Any] = Registry('metric')
 
 
 def metric(name: str, unit: str, description: str,
            sub_units: Mapping[str, str] | None = None) -> Callable:
     """Register the decorated ``f(ctx) -> value`` as metric ``name``."""
     def register(fn: Callable[['RunContext'], Any]) -> Callable[['RunContext'], Any]:
-        if name in METRICS:
-            raise ValueError(f'metric {name!r} is registered already')
-        METRICS[name] = Metric(name, unit, description, fn, tuple((sub_units or {}).items()))
+        METRICS.register(name, fn, (), description,
+                         extra={'unit': unit, 'sub_units': dict(sub_units or {})})
         return fn
     return register
 
@@ -217,6 +208,10 @@ class RunContext:
     def sim_time(self) -> float | None:
         t = self.record.stamps.get(self.truth, np.zeros(0))
         return float(t[-1] - t[0]) if len(t) else None
+
+    @cached_property
+    def efforts(self) -> dict[str, float | None]:
+        return budget_efforts(self.record, self.p)
 
     @cached_property
     def norms(self) -> np.ndarray:
@@ -404,6 +399,62 @@ def _absent_topics(c: RunContext) -> list[str]:
     return sorted(c.record.meta.get('absent_topics') or [])
 
 
+#: Seconds at the end of a run over which ``rmse_3d_last_5s`` is taken.
+LAST_WINDOW = 5.0
+
+
+@metric('rmse_3d_last_5s', 'm', f'3-D position RMSE over the last {LAST_WINDOW:g} s of the run '
+        '(a sweep calls a finished run unstable when it is 0.5 m or more)')
+def _rmse_3d_last_5s(c: RunContext) -> float | None:
+    keys, e = c.keys, c.e
+    if not len(keys):
+        return None
+    sel = keys >= keys[-1] - round(LAST_WINDOW * _US)
+    return float(np.sqrt(np.mean(np.sum(e[sel] ** 2, axis=1))))
+
+
+@metric('force_effort', 'N^2 s', 'sum over the integrated steps of |U1 R e3 - m g e3|^2 dt: '
+        'the net rotor force besides hovering (the budget the baselines are tuned under)')
+def _force_effort(c: RunContext) -> float | None:
+    return c.efforts['force_effort']
+
+
+@metric('moment_effort', 'N m s', 'sum over the integrated steps of (|U2| + |U3| + |U4|) dt '
+        '(the moment budget the baselines are tuned under)')
+def _moment_effort(c: RunContext) -> float | None:
+    return c.efforts['moment_effort']
+
+
+def budget_efforts(record: RunRecord, p: Mapping[str, Any], until: float = math.inf
+                   ) -> dict[str, float | None]:
+    """The two effort measures the baselines are tuned against, over the integrated steps
+    (zero-order hold: the control of step k acts for one time step, k = 0 .. N - 1):
+
+    * ``force_effort`` = sum_k |U1 R e3 - m g e3|^2 dt (N^2 s): the net force the rotors
+      produce besides hovering, with the true thrust axis R e3;
+    * ``moment_effort`` = sum_k (|U2| + |U3| + |U4|) dt (N m s), tests/flights.py's.
+
+    ``until``: only the steps that start before this time (s).  ``None`` where the record has
+    no control or no state.
+    """
+    state = truth_topic(record)
+    if not len(record.stamps.get('control', ())) or not len(record.stamps.get(state, ())):
+        return {'force_effort': None, 'moment_effort': None}
+    keys, (ic, iq) = align(record, 'control', state)
+    ic, iq = ic[:-1], iq[:-1]          # the last published step is not integrated
+    if math.isfinite(until):
+        keep = keys[:-1] < round(until * _US)   # keys are integer microseconds
+        ic, iq = ic[keep], iq[keep]
+    u = record.columns('control', ('fz', 'tx', 'ty', 'tz'))[ic]
+    q = record.columns(state, ('qx', 'qy', 'qz', 'qw'))[iq]
+    axis = rotation_matrix_from_quaternion_xyzw(q[:, 0], q[:, 1], q[:, 2], q[:, 3])[:, :, 2]
+    force = u[:, :1] * axis
+    force[:, 2] -= float(p['mass']) * float(p['gravity'])
+    dt = float(p['time_step'])
+    return {'force_effort': float(np.sum(force * force) * dt),
+            'moment_effort': float(np.sum(np.abs(u[:, 1:])) * dt)}
+
+
 def null_for_absent(record: RunRecord) -> list[str]:
     """The flattened metric keys that are None because their topic is absent (``NEEDS``)."""
     keys = {name: key for key, name in (record.meta.get('topics') or {}).items()}
@@ -424,7 +475,7 @@ def compute_metrics(record: RunRecord, params: Mapping[str, Any]) -> dict[str, A
     or, for seed and hash, from the bag's stored parameters.
     """
     ctx = RunContext(record, params)
-    return {name: m.compute(ctx) for name, m in METRICS.items()}
+    return {m.name: m.factory(ctx) for m in METRICS}
 
 
 def _num(v: Any) -> float | None:
@@ -508,10 +559,10 @@ def format_value(v: Any) -> str:
 def unit_of(key: str) -> str:
     """Unit of a (flattened) metric key, from the registry."""
     name, _, sub = key.partition('.')
-    m = METRICS.get(name)
-    if m is None:
+    if name not in METRICS:
         return ''
-    return dict(m.sub_units).get(sub, m.unit) if sub else m.unit
+    m = METRICS.entry(name)
+    return m.get('sub_units').get(sub, m.get('unit')) if sub else m.get('unit')
 
 
 def metrics_table(metrics: Mapping[str, Any]) -> str:

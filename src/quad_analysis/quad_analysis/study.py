@@ -2,9 +2,10 @@
 
 The runner (``quad_bringup.sweep``, ``quad-sweep run``) writes one JSON part per finished case
 and folds them into a parquet table; ``load_table`` reads both, ``report`` turns the table into
-docs/study.md with figures.  The study's definitions (named controllers, the sensor and
-aerodynamics conditions and the presets they stand for, drag settings, the case key, the
-stability bound, the effort measures) live here so that both sides read the same ones.
+docs/study.md with figures.  The table's definitions (the case key, the stability bound) live
+here so that both sides read the same ones; the grid (named controllers, the sensor and
+aerodynamics conditions and the presets they stand for) is the runner's
+(``quad_bringup.study_grid``), handed to ``report`` as a ``StudyGrid``.
 
 Statistics of the report (``win_scores``, ``bootstrap_ci``): the paired win rate of a
 controller against the ESO-MPC is the mean over paired runs (same condition, same W20, same
@@ -22,42 +23,41 @@ import hashlib
 import json
 import math
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-#: Named controllers: overrides applied on top of the scenario.
-CONTROLLERS: dict[str, dict[str, Any]] = {
-    'eso_mpc': {},
-    'mpc_no_eso': {'eso_enabled': False},
-    'pid': {'position_controller': 'pid', 'attitude_controller': 'pid', 'eso_enabled': False},
-    'se3': {'position_controller': 'se3', 'attitude_controller': 'se3', 'eso_enabled': False},
-    'indi': {'position_controller': 'indi', 'attitude_controller': 'indi', 'eso_enabled': False},
-}
-#: Params presets (files ``<name>.yaml`` in quad_bringup's ``config/presets``) whose values a
-#: named controller flies with, under its overrides: the tuned gains of scripts/tune_baselines.py.
-CONTROLLER_PRESETS: dict[str, tuple[str, ...]] = {
-    'pid': ('controller_pid',),       # equal to the pid defaults (tests/test_baselines.py)
-    'se3': ('controller_se3',),
-    'indi': ('controller_indi',),
-}
-#: Labels for the report.
-CONTROLLER_LABELS = {'eso_mpc': 'ESO-MPC (paper)', 'mpc_no_eso': 'MPC without ESO',
-                     'pid': 'cascaded PID', 'se3': 'geometric SE(3)', 'indi': 'INDI'}
-#: ``--sensors`` values: the params presets each stands for ('none' = the exact state).
-SENSORS: dict[str, tuple[str, ...]] = {
-    'none': (), 'mocap': ('sensor_mocap',), 'vio': ('sensor_vio',),
-    'gps_ins': ('sensor_gps_ins',),
-}
-SENSOR_LABELS = {'none': 'exact state', 'mocap': 'mocap noise', 'vio': 'VIO noise + latency',
-                 'gps_ins': 'GNSS/INS noise'}
-#: ``--aero`` values: the params presets each stands for ('paper' = the paper's rotor model).
-AERO: dict[str, tuple[str, ...]] = {
-    'paper': (), 'drag': ('drag',), 'motor': ('motor',), 'drag_motor': ('drag', 'motor'),
-}
-AERO_LABELS = {'paper': 'paper aerodynamics', 'drag': 'rotor + parasitic drag',
-               'motor': '50 ms motors', 'drag_motor': 'drag + 50 ms motors'}
-#: ``--drag`` values: linear rotor drag D = diag(dx, dy, dz) in base_link [N s/m].
-DRAG = {'off': [0.0, 0.0, 0.0], 'on': [0.1, 0.1, 0.2]}
+from .metrics import LAST_WINDOW
+
+
+@dataclass(frozen=True)
+class StudyGrid:
+    """What a sweep's rows name, as the layer that runs sweeps defines it
+    (``quad_bringup.study_grid.GRID``): the named controllers (overrides and params presets),
+    the sensor and aerodynamics conditions (the presets each stands for), the labels the
+    report prints, and where the definitions and the presets live (for the report's text).
+    The report orders controllers and conditions as the grid lists them; names it does not
+    know come after, sorted."""
+
+    controllers: Mapping[str, Mapping[str, Any]]
+    controller_presets: Mapping[str, tuple[str, ...]]
+    sensors: Mapping[str, tuple[str, ...]]
+    aero: Mapping[str, tuple[str, ...]]
+    controller_labels: Mapping[str, str] = field(default_factory=dict)
+    sensor_labels: Mapping[str, str] = field(default_factory=dict)
+    aero_labels: Mapping[str, str] = field(default_factory=dict)
+    #: the module that defines the grid, and the folder of its presets
+    defined_in: str = ''
+    presets_in: str = ''
+
+    def label(self, controller: str) -> str:
+        return self.controller_labels.get(controller, controller)
+
+    def condition_label(self, sensor: str, aero: str) -> str:
+        return (f'{self.sensor_labels.get(sensor, sensor)}, '
+                f'{self.aero_labels.get(aero, aero)}')
+
+
 #: The columns that identify a case (the skip key).  ``preset_values`` holds the values the
 #: case's presets set, so a re-tuned or edited preset is a new case.
 KEY_COLUMNS = ('scenario', 'controller', 'form', 'drag', 'sensor', 'aero', 'w20', 'seed',
@@ -66,8 +66,6 @@ KEY_COLUMNS = ('scenario', 'controller', 'form', 'drag', 'sensor', 'aero', 'w20'
 KEY_DEFAULTS = {'sensor': 'none', 'aero': 'paper', 'preset_values': '{}'}
 #: A finished run is 'unstable' if its 3-D RMSE over the last 5 s is at least this [m].
 STABLE_BOUND = 0.5
-#: Seconds at the end of a run over which ``rmse_3d_last_5s`` is taken.
-LAST_WINDOW = 5.0
 #: Bootstrap of the paired win rates: resamples, generator seed, two-sided level.
 BOOTSTRAP_RESAMPLES = 10000
 BOOTSTRAP_SEED = 20190
@@ -96,46 +94,6 @@ def key_of(row: Mapping[str, Any]) -> tuple:
 
 def key_hash(key: tuple) -> str:
     return hashlib.sha256(canonical_json(list(key)).encode()).hexdigest()[:20]
-
-
-# --------------------------------------------------------------------------------------------
-# Effort measures (the budgets of scripts/tune_baselines.py)
-# --------------------------------------------------------------------------------------------
-
-def budget_efforts(record, p: Mapping[str, Any], until: float = math.inf
-                   ) -> dict[str, float | None]:
-    """The two effort measures the baselines are tuned against, over the integrated steps
-    (zero-order hold: the control of step k acts for one time step, k = 0 .. N - 1):
-
-    * ``force_effort`` = sum_k |U1 R e3 - m g e3|^2 dt (N^2 s): the net force the rotors
-      produce besides hovering, with the true thrust axis R e3 (the budget of the former
-      scripts/tune_pid.py);
-    * ``moment_effort`` = sum_k (|U2| + |U3| + |U4|) dt (N m s), tests/flights.py's.
-
-    ``until``: only the steps that start before this time (s).  ``None`` where the record has
-    no control or no state.
-    """
-    import numpy as np
-
-    from quad_common.rotations import rotation_matrix_from_quaternion_xyzw
-
-    from .metrics import align, truth_topic
-    state = truth_topic(record)
-    if not len(record.stamps.get('control', ())) or not len(record.stamps.get(state, ())):
-        return {'force_effort': None, 'moment_effort': None}
-    keys, (ic, iq) = align(record, 'control', state)
-    ic, iq = ic[:-1], iq[:-1]          # the last published step is not integrated
-    if math.isfinite(until):
-        keep = keys[:-1] < round(until * 1e6)   # keys are integer microseconds
-        ic, iq = ic[keep], iq[keep]
-    u = record.columns('control', ('fz', 'tx', 'ty', 'tz'))[ic]
-    q = record.columns(state, ('qx', 'qy', 'qz', 'qw'))[iq]
-    axis = rotation_matrix_from_quaternion_xyzw(q[:, 0], q[:, 1], q[:, 2], q[:, 3])[:, :, 2]
-    force = u[:, :1] * axis
-    force[:, 2] -= float(p['mass']) * float(p['gravity'])
-    dt = float(p['time_step'])
-    return {'force_effort': float(np.sum(force * force) * dt),
-            'moment_effort': float(np.sum(np.abs(u[:, 1:])) * dt)}
 
 
 # --------------------------------------------------------------------------------------------
@@ -325,14 +283,6 @@ def _ordered(values: Iterable[str], order: Iterable[str]) -> list[str]:
     return known + sorted(v for v in values if v not in known)
 
 
-def _label(c: str) -> str:
-    return CONTROLLER_LABELS.get(c, c)
-
-
-def _cond_label(sensor: str, aero: str) -> str:
-    return f'{SENSOR_LABELS.get(sensor, sensor)}, {AERO_LABELS.get(aero, aero)}'
-
-
 def _condition_stats(sub, ctrls: Sequence[str], w20s: Sequence[float]) -> dict:
     """Per (controller, W20): quantiles, stable counts, efforts and the paired win rate
     against the reference; per controller: the win rate pooled over W20 and effort ratios."""
@@ -383,15 +333,15 @@ def _condition_stats(sub, ctrls: Sequence[str], w20s: Sequence[float]) -> dict:
 
 def _panel_figure(stats: dict, conds: Sequence[tuple[str, str]], ctrls: Sequence[str],
                   w20s: Sequence[float], which: str, ylabel: str, path: Path,
-                  title: str) -> None:
+                  title: str, grid: StudyGrid) -> None:
     """One panel per sensor (rows) x aerodynamics (columns) condition: the median (solid)
     and 90th percentile (dashed) of a metric against W20, one colour per controller."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    sensors = _ordered((s for s, _ in conds), SENSORS)
-    aeros = _ordered((a for _, a in conds), AERO)
+    sensors = _ordered((s for s, _ in conds), grid.sensors)
+    aeros = _ordered((a for _, a in conds), grid.aero)
     fig, axes = plt.subplots(len(sensors), len(aeros), figsize=(4.4 * len(aeros) + 0.6,
                                                                  3.0 * len(sensors) + 0.6),
                              sharex=True, sharey=True, squeeze=False)
@@ -408,12 +358,12 @@ def _panel_figure(stats: dict, conds: Sequence[tuple[str, str]], ctrls: Sequence
                 finite += [v for v in med + p90 if math.isfinite(v) and v > 0]
                 colour = colours[k % len(colours)]
                 ax.plot(xs, [v if math.isfinite(v) else math.nan for v in med], 'o-',
-                        color=colour, label=_label(c), lw=1.6, ms=4)
+                        color=colour, label=grid.label(c), lw=1.6, ms=4)
                 ax.plot(xs, [v if math.isfinite(v) else math.nan for v in p90], '--',
                         color=colour, lw=0.9, alpha=0.8)
             ax.set_yscale('log')
             ax.grid(True, which='both', alpha=0.25)
-            ax.set_title(_cond_label(s, a), fontsize=9)
+            ax.set_title(grid.condition_label(s, a), fontsize=9)
             if i == len(sensors) - 1:
                 ax.set_xlabel('W20 (m/s)')
             if j == 0:
@@ -447,8 +397,9 @@ def _paper_w20(w20s: Sequence[float]) -> float:
     return 10.0 if 10.0 in w20s else max(w20s)
 
 
-def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int) -> list[str]:
-    """The README paragraphs: computed statements only."""
+def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int, grid: StudyGrid
+             ) -> list[str]:
+    """The summary paragraphs: computed statements only."""
     out = []
     wp = _paper_w20(w20s)
     base = conds[0]
@@ -460,9 +411,9 @@ def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int) -> list[s
             f'{{{", ".join(f"{w:g}" for w in w20s)}}} m/s x {len(conds)} sensor and '
             f'aerodynamics conditions x {seeds} seeds ({n_runs} runs of the no-ROS loop, '
             'paired: every controller meets the same turbulence and the same sensor noise). '
-            f'In the paper\'s own setting ({_cond_label(*base)}, W20 = {wp:g} m/s) the median '
-            'RMSE over [5, 40] s ranks '
-            + ' < '.join(f'{_label(c)} {cells[(c, wp)]["rmse_median"]:.3f} m' for c in ranked)
+            f'In the paper\'s own setting ({grid.condition_label(*base)}, W20 = {wp:g} m/s) '
+            'the median RMSE over [5, 40] s ranks '
+            + ' < '.join(f'{grid.label(c)} {cells[(c, wp)]["rmse_median"]:.3f} m' for c in ranked)
             + '.')
     pooled_all = []
     for c in others:
@@ -474,7 +425,7 @@ def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int) -> list[s
         if s:
             pairs = sum(x['pairs'] for x in s)
             rate = sum(x['rate'] * x['pairs'] for x in s) / pairs
-            pooled_all.append(f'{_label(c)} {rate:.2f}')
+            pooled_all.append(f'{grid.label(c)} {rate:.2f}')
     if pooled_all:
         text += (' Over all conditions and intensities, the fraction of paired runs in which a '
                  'baseline has the lower RMSE than the ESO-MPC is: ' + ', '.join(pooled_all)
@@ -486,11 +437,12 @@ def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int) -> list[s
         pooled = stats[cond]['pooled']
         better = [c for c in others if c in pooled and _verdict(pooled[c]) > 0]
         if better:
-            loses.append(f'{_cond_label(*cond)} (to '
-                         + ', '.join(f'{_label(c)}, win rate {_rate(pooled[c])}' for c in better)
+            loses.append(f'{grid.condition_label(*cond)} (to '
+                         + ', '.join(f'{grid.label(c)}, win rate {_rate(pooled[c])}'
+                                     for c in better)
                          + ')')
         elif all(c in pooled and _verdict(pooled[c]) < 0 for c in others):
-            wins.append(_cond_label(*cond))
+            wins.append(grid.condition_label(*cond))
     n_best = sum(1 for cond in conds for w in w20s
                  if min((c for c in ctrls if (c, w) in stats[cond]['cells']),
                         key=lambda c: stats[cond]['cells'][(c, w)]['rmse_median'],
@@ -514,11 +466,11 @@ def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int) -> list[s
             if a and b and math.isfinite(a['rmse_median']) and a['rmse_median'] > 0:
                 ratios.append((c, b['rmse_median'] / a['rmse_median']))
         if ratios:
-            sens.append(f'{_cond_label(*cond)}: '
-                        + ', '.join(f'{_label(c)} {r:.1f}x' if math.isfinite(r) else
-                                    f'{_label(c)} diverged' for c, r in ratios))
+            sens.append(f'{grid.condition_label(*cond)}: '
+                        + ', '.join(f'{grid.label(c)} {r:.1f}x' if math.isfinite(r) else
+                                    f'{grid.label(c)} diverged' for c, r in ratios))
     if sens:
-        out.append(f'Against {_cond_label(*base)}, the median RMSE at W20 = {wp:g} m/s is '
+        out.append(f'Against {grid.condition_label(*base)}, the median RMSE at W20 = {wp:g} m/s is '
                    'multiplied by: ' + '; '.join(sens) + '.')
     failed = {c: sum(stats[cond]['cells'][(c, w)]['n'] - stats[cond]['cells'][(c, w)]['stable']
                      for cond in conds for w in w20s if (c, w) in stats[cond]['cells'])
@@ -526,7 +478,7 @@ def _summary(stats: dict, conds, ctrls, w20s, n_runs: int, seeds: int) -> list[s
     bad = {c: n for c, n in failed.items() if n}
     out.append('Every run is stable.' if not bad else
                'Runs that are not stable (diverged, or an RMSE over the last 5 s of at least '
-               f'{STABLE_BOUND:g} m): ' + ', '.join(f'{_label(c)} {n}' for c, n in bad.items())
+               f'{STABLE_BOUND:g} m): ' + ', '.join(f'{grid.label(c)} {n}' for c, n in bad.items())
                + f' (of {len(conds) * len(w20s) * seeds} each).')
     return out
 
@@ -551,8 +503,9 @@ def _sweep_walls(df) -> str:
             f'case\'s end ({busy / wall:.2f} cases running on average).' if wall > 0 else '')
 
 
-def report(table_path: str | Path, out_dir: str | Path) -> Path:
-    """Write ``<out_dir>/study.md`` and ``<out_dir>/figures/study_*.png`` from a sweep table."""
+def report(table_path: str | Path, out_dir: str | Path, grid: StudyGrid) -> Path:
+    """Write ``<out_dir>/study.md`` and ``<out_dir>/figures/study_*.png`` from a sweep table
+    whose controllers and conditions ``grid`` defines."""
     df = load_table(table_path)
     out_dir = Path(out_dir)
     fig_dir = out_dir / 'figures'
@@ -566,7 +519,7 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
     for col in ('force_effort', 'moment_effort'):
         if col not in df:
             df[col] = math.nan
-    ctrls_all = _ordered(df.controller, CONTROLLERS)
+    ctrls_all = _ordered(df.controller, grid.controllers)
     outer_cols = ['scenario', 'form', 'drag', 'base_overrides']
     outer = list(df.groupby(outer_cols, sort=True))
     lines = [
@@ -582,7 +535,8 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
     for gi, (gkey, sub) in enumerate(outer):
         group = dict(zip(outer_cols, gkey))
         suffix = '' if gi == 0 else f'_{gi}'
-        conds = [(s, a) for s in _ordered(sub.sensor, SENSORS) for a in _ordered(sub.aero, AERO)
+        conds = [(s, a) for s in _ordered(sub.sensor, grid.sensors)
+                 for a in _ordered(sub.aero, grid.aero)
                  if len(sub[(sub.sensor == s) & (sub.aero == a)])]
         ctrls = [c for c in ctrls_all if c in set(sub.controller)]
         w20s = sorted(set(float(w) for w in sub.w20))
@@ -590,12 +544,12 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
         stats = {cond: _condition_stats(sub[(sub.sensor == cond[0]) & (sub.aero == cond[1])],
                                         ctrls, w20s) for cond in conds}
         base = json.loads(group['base_overrides'])
-        head = (f'{group["scenario"]} scenario, Dryden form `{group["form"]}`, linear drag '
+        head = (f'{group["scenario"]} scenario, wind `{group["form"]}`, linear drag '
                 f'`{group["drag"]}`' + (f', overrides `{canonical_json(base)}`' if base else ''))
         if gi == 0:
-            lines += ['## Summary (README text)', '',
+            lines += ['## Summary', '',
                       *[p + '\n' for p in _summary(stats, conds, ctrls, w20s, len(sub),
-                                                   len(seeds))]]
+                                                   len(seeds), grid)]]
         body += [f'## {head}', '',
                  f'{len(sub)} runs: {len(ctrls)} controllers x W20 in '
                  f'{{{", ".join(f"{w:g}" for w in w20s)}}} m/s x {len(conds)} conditions x '
@@ -606,15 +560,15 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
             png = fig_dir / f'study_{which}{suffix}.png'
             _panel_figure(stats, conds, ctrls, w20s, which, ylabel, png,
                           f'{col}: median (solid) and 90th percentile (dashed) over '
-                          f'{len(seeds)} seeds')
+                          f'{len(seeds)} seeds', grid)
             figs.append(png)
         body += [f'![{p.stem}]({p.relative_to(out_dir).as_posix()})' + '\n' for p in figs]
         # ---- pooled win rates --------------------------------------------------------------
         def pooled_table(cell: Callable[[Any], str]) -> list[str]:
             """A controller x condition table of the pooled stats, the ESO-MPC left out."""
-            rows = ['| controller | ' + ' | '.join(_cond_label(*c) for c in conds) + ' |',
+            rows = ['| controller | ' + ' | '.join(grid.condition_label(*c) for c in conds) + ' |',
                     '|---|' + '---:|' * len(conds)]
-            rows += [f'| {_label(c)} | ' + ' | '.join(
+            rows += [f'| {grid.label(c)} | ' + ' | '.join(
                 cell(stats[cond]['pooled'].get(c)) for cond in conds) + ' |'
                 for c in ctrls if c != REFERENCE]
             return rows
@@ -638,7 +592,8 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
         # ---- per condition -----------------------------------------------------------------
         for cond in conds:
             cells = stats[cond]['cells']
-            body += [f'### {_cond_label(*cond)} (sensor `{cond[0]}`, aero `{cond[1]}`)', '',
+            body += [f'### {grid.condition_label(*cond)} (sensor `{cond[0]}`, '
+                     f'aero `{cond[1]}`)', '',
                      '| controller | W20 (m/s) | stable | RMSE [5, 40] s median / p90 (m) '
                      '| max error in wind median / p90 (m) | win rate vs ESO-MPC [95 % CI] '
                      '| force effort (N^2 s) | moment effort (N m s) | control_effort |',
@@ -649,7 +604,7 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
                     if st is None:
                         continue
                     body.append(
-                        f'| {_label(c)} | {w:g} | {st["stable"]}/{st["n"]} | '
+                        f'| {grid.label(c)} | {w:g} | {st["stable"]}/{st["n"]} | '
                         f'{_fmt(st["rmse_median"])} / {_fmt(st["rmse_p90"])} | '
                         f'{_fmt(st["max_median"])} / {_fmt(st["max_p90"])} | '
                         f'{_rate(st) if c != REFERENCE else ""} | {_fmt(st["force"], 3)} | '
@@ -661,7 +616,7 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
                      '| controller | sensor | aero | W20 (m/s) | seed | status | reason |',
                      '|---|---|---|---:|---:|---|---|']
             for r in bad.head(60).to_dict('records'):
-                body.append(f'| {_label(r["controller"])} | {r["sensor"]} | {r["aero"]} | '
+                body.append(f'| {grid.label(r["controller"])} | {r["sensor"]} | {r["aero"]} | '
                             f'{r["w20"]:g} | {r["seed"]} | {r["status"]} | '
                             f'{str(r.get("failure") or "").replace("|", "/")} |')
             if len(bad) > 60:
@@ -673,25 +628,26 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
         'with the turbulence intensity W20 varied. Each seed is one turbulence realisation '
         'and one sensor-noise stream, the same for every controller (with W20 = 0 and the '
         'exact state every seed gives the same run).', '',
-        'Controllers (`quad_analysis.study.CONTROLLERS`): '
-        + '; '.join(f'`{c}` = {_label(c)}'
-                    + (f', overrides `{canonical_json(CONTROLLERS[c])}`' if CONTROLLERS.get(c)
-                       else ', the defaults')
-                    + (f', tuned gains from `presets/{", ".join(CONTROLLER_PRESETS[c])}.yaml`'
-                       if c in CONTROLLER_PRESETS else '')
+        f'Controllers (`{grid.defined_in}.CONTROLLERS`): '
+        + '; '.join(f'`{c}` = {grid.label(c)}'
+                    + (f', overrides `{canonical_json(grid.controllers[c])}`'
+                       if grid.controllers.get(c) else ', the defaults')
+                    + (f', tuned gains from `presets/'
+                       f'{", ".join(grid.controller_presets[c])}.yaml`'
+                       if c in grid.controller_presets else '')
                     for c in ctrls_all) + '. '
         'The PID, SE(3) and INDI gains are tuned on the paper scenario for the lowest RMSE '
         'under the ESO-MPC\'s force and moment effort (`docs/pid_tuning.md`, '
         '`docs/baseline_tuning.md`); the ESO-MPC flies the paper\'s Table 2 weights and '
         'observer bandwidths in every condition.', '',
-        'Conditions (`quad_analysis.study.SENSORS`, `AERO`; the presets are in '
-        '`src/quad_bringup/config/presets/`, each value commented with its source): '
-        + '; '.join(f'sensor `{s}` = ' + (' + '.join(f'`{p}.yaml`' for p in SENSORS[s])
+        f'Conditions (`{grid.defined_in}.SENSORS`, `AERO`; the presets are in '
+        f'`{grid.presets_in}`, each value commented with its source): '
+        + '; '.join(f'sensor `{s}` = ' + (' + '.join(f'`{p}.yaml`' for p in grid.sensors[s])
                                            or 'the exact state')
-                    for s in _ordered(df.sensor, SENSORS) if s in SENSORS) + '; '
-        + '; '.join(f'aero `{a}` = ' + (' + '.join(f'`{p}.yaml`' for p in AERO[a])
+                    for s in _ordered(df.sensor, grid.sensors) if s in grid.sensors) + '; '
+        + '; '.join(f'aero `{a}` = ' + (' + '.join(f'`{p}.yaml`' for p in grid.aero[a])
                                          or "the paper's rotor model")
-                    for a in _ordered(df.aero, AERO) if a in AERO) + '.', '',
+                    for a in _ordered(df.aero, grid.aero) if a in grid.aero) + '.', '',
         f'Metrics: `{RMSE}` = 3-D RMSE of the true position over [5, 40] s; `{MAX_WIND}` = '
         'largest 3-D error in the wind window. Median and p90 (90th percentile) are over the '
         'seeds; a run that diverged counts as infinite, so a p90 of `inf` means more than a '
@@ -710,7 +666,7 @@ def report(table_path: str | Path, out_dir: str | Path) -> Path:
         'condition. `docs/bandwidth_noise.md` shows how much a lower position observer '
         'bandwidth recovers for the ESO-MPC under VIO noise.',
         '* The sensor noise is white at 100 Hz, harsher step to step than a real estimator '
-        '(README, "Sensor noise, drag and motor lag"); VIO adds a latency on position and '
+        '(docs/results.md, "Sensor noise, drag and motor lag"); VIO adds a latency on position and '
         'velocity only.',
         '* W20 sets the turbulence intensity only (sigma_w = 0.1 W20); the mean wind is zero, '
         'as in the paper.',

@@ -16,7 +16,14 @@ import math
 import numpy as np
 import pytest
 
-from quad_analysis.metrics import SPEC_KEYS, align, compute_metrics, write_comparison, write_metrics
+from quad_analysis.metrics import (
+    SPEC_KEYS,
+    align,
+    compute_metrics,
+    unit_of,
+    write_comparison,
+    write_metrics,
+)
 from quad_common.hashing import parameter_hash
 from quad_common.records import RECORD_FIELDS, RecordBuilder
 from quad_common.rotations import (
@@ -292,3 +299,24 @@ def test_euler_round_trip_and_eq1():
     # scalars work, unnormalised quaternions are normalised
     r1, p1, y1 = euler_from_quaternion_xyzw(0.0, 0.0, 2.0 * math.sin(0.25), 2.0 * math.cos(0.25))
     assert float(y1) == pytest.approx(0.5, abs=1e-15) and float(r1) == 0.0
+
+
+def test_effort_and_last_window_metrics_are_registered_and_analytic():
+    """The efforts the baselines are tuned under and the last-5-s RMSE the sweep's stability
+    test reads are registered metrics (metrics.json, the sweep table) with closed forms here:
+    level flight with U1 = m g + 1 N and moments (0.1, -0.2, 0.3) N m held over the 4000
+    integrated steps gives force effort 1^2 * 40 s and moment effort 0.6 * 40 s; an offset of
+    0.1 m before t = 35 s and 0.3 m from it gives 0.3 m over the last 5 s.  Tolerance 1e-12
+    relative: sums of 4000 equal terms."""
+    from quad_analysis.metrics import METRICS
+    for name, unit in (('force_effort', 'N^2 s'), ('moment_effort', 'N m s'),
+                       ('rmse_3d_last_5s', 'm')):
+        assert name in METRICS and unit_of(name) == unit
+    u = (0.74 * 9.81 + 1.0, 0.1, -0.2, 0.3)
+    m = compute_metrics(make_record(control=lambda t: u,
+                                    offset=lambda t: (0.1 if t < 35 - 1e-9 else 0.3, 0, 0)),
+                        PARAMS)
+    assert m['force_effort'] == pytest.approx(40.0, rel=TOL)
+    assert m['moment_effort'] == pytest.approx(0.6 * 40.0, rel=TOL)
+    assert m['rmse_3d_last_5s'] == pytest.approx(0.3, rel=TOL)
+    assert compute_metrics(make_record(), PARAMS)['force_effort'] == pytest.approx(0.0, abs=TOL)

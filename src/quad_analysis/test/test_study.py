@@ -23,6 +23,7 @@ import pytest
 from scipy.stats import binom
 
 from quad_analysis import study
+from quad_analysis.metrics import budget_efforts
 from quad_common.records import RecordBuilder
 
 
@@ -102,15 +103,15 @@ def test_budget_efforts_of_a_constant_control():
         b.add('ground_truth', t, (0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0))
         b.add('control', t, (0.0, 0.0, u1, *tau))
     record = b.build()     # build hands the buffers over: build once
-    e = study.budget_efforts(record, p)
+    e = budget_efforts(record, p)
     # n - 1 integrated steps of dt each (the last published step is not integrated)
     assert e['force_effort'] == pytest.approx(0.3 ** 2 * (n - 1) * 0.01, rel=1e-12)
     assert e['moment_effort'] == pytest.approx(0.035 * (n - 1) * 0.01, rel=1e-12)
     # the steps that start before 1 s: k = 0 .. 99
-    first = study.budget_efforts(record, p, until=1.0)
+    first = budget_efforts(record, p, until=1.0)
     assert first['force_effort'] == pytest.approx(0.3 ** 2 * 100 * 0.01, rel=1e-12)
     assert first['moment_effort'] == pytest.approx(0.035 * 100 * 0.01, rel=1e-12)
-    assert study.budget_efforts(RecordBuilder().build(), p) == {'force_effort': None,
+    assert budget_efforts(RecordBuilder().build(), p) == {'force_effort': None,
                                                                 'moment_effort': None}
 
 
@@ -133,7 +134,17 @@ def test_report_of_a_constructed_table(tmp_path):
             rows.append(_row('x', w, seed, 0.08, sensor='vio'))
     table = tmp_path / 't.parquet'
     pd.DataFrame(rows).to_parquet(table, index=False)
-    text = study.report(table, tmp_path / 'docs').read_text()
+    grid = study.StudyGrid(controllers={'eso_mpc': {}, 'x': {'eso_enabled': False}},
+                           controller_presets={}, sensors={'none': (), 'vio': ('sensor_vio',)},
+                           aero={'paper': ()}, controller_labels={'eso_mpc': 'ESO-MPC'},
+                           sensor_labels={'none': 'exact state', 'vio': 'VIO noise'},
+                           aero_labels={'paper': 'paper aerodynamics'},
+                           defined_in='a_grid_module', presets_in='presets/')
+    text = study.report(table, tmp_path / 'docs', grid).read_text()
+    # the grid's definitions and labels, as the runner handed them over
+    assert 'Controllers (`a_grid_module.CONTROLLERS`)' in text
+    assert '`x` = x, overrides `{"eso_enabled":false}`' in text
+    assert 'sensor `vio` = `sensor_vio.yaml`' in text and 'quad_bringup' not in text
     lo, hi = study.bootstrap_ci([1] * 7 + [0] + [1] * 7 + [0], [5.0] * 8 + [10.0] * 8)
     assert lo > 0.5
     assert f'| x | 0.88 [{lo:.2f}, {hi:.2f}] | 0.00 [0.00, 0.00] |' in text

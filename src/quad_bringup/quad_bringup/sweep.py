@@ -11,7 +11,7 @@ parquet table; the default study (``make study``)::
 * The cases run on a ``dask.distributed`` ``LocalCluster`` (worker processes, one thread each;
   ``--workers`` defaults to the number of cores) or on an existing scheduler (``--scheduler
   tcp://host:8786``).
-* Controllers are named sets of overrides (``quad_analysis.study.CONTROLLERS``), plus the
+* Controllers are named sets of overrides (``quad_bringup.study_grid.CONTROLLERS``), plus the
   params presets some of them fly with (``CONTROLLER_PRESETS``: the tuned gains of
   scripts/tune_baselines.py): ``eso_mpc`` = the defaults (the paper's ESO-MPC),
   ``mpc_no_eso`` = ``eso_enabled: false``, ``pid`` = the cascaded PID (``position_controller:
@@ -19,13 +19,14 @@ parquet table; the default study (``make study``)::
   = both laws ``se3`` (``indi``), ``eso_enabled: false``, gains from
   ``presets/controller_se3.yaml`` (``controller_indi.yaml``).  ``--define NAME=JSON`` adds one.
 * ``--sensors`` and ``--aero`` name conditions that stand for params presets in
-  ``config/presets`` (``quad_analysis.study.SENSORS``, ``AERO``): sensor ``none`` (exact
+  ``config/presets`` (``quad_bringup.study_grid.SENSORS``, ``AERO``): sensor ``none`` (exact
   state), ``mocap``, ``vio``, ``gps_ins`` = ``sensor_<name>.yaml``; aero ``paper`` (the paper's
   rotor model), ``drag`` = ``drag.yaml``, ``motor`` = ``motor.yaml``, ``drag_motor`` = both.
   The presets' values are read when the cases are made and kept in the case
   (``preset_values``, part of its key), so an edited preset makes new cases.
 * ``--drag off`` = ``drag_coefficients [0, 0, 0]`` (the paper); ``on`` = ``[0.1, 0.1, 0.2]``
-  N s/m (linear rotor drag, SPEC section 2).  ``--forms`` sets ``dryden_form``.
+  N s/m (linear rotor drag, SPEC section 2).  ``--forms`` picks the wind model: a Dryden form
+  ('paper', 'mil') or any registered wind model by name (``quad_wind.models.WIND_MODELS``).
 * ``--set KEY=VALUE`` (VALUE read as YAML, repeatable) overrides parameters of every case, e.g.
   ``--set duration=12 --set wind_start=2 --set wind_end=10`` for a short sweep.  Precedence,
   lowest first: scenario file, presets, ``--set``, the controller's overrides, the case columns.
@@ -33,8 +34,8 @@ parquet table; the default study (``make study``)::
   finished but the 3-D RMSE over its last 5 s is ``STABLE_BOUND`` m or more; ``diverged`` = the
   plant stopped the run: crash, tilt or non-finite state; ``error`` = the case raised, e.g. an
   invalid parameter), ``stable`` (status ok), ``failure`` (the reason), the flattened
-  ``quad_analysis.metrics.compute_metrics`` keys (``rmse_axis.x``, ...) plus
-  ``rmse_3d_last_5s``, ``force_effort`` and ``moment_effort`` (``study.budget_efforts``),
+  ``quad_analysis.metrics.compute_metrics`` keys (``rmse_axis.x``, ...; among them
+  ``rmse_3d_last_5s``, ``force_effort`` and ``moment_effort``),
   ``case_wall_time``, ``finished_at`` (UTC), ``worker`` and ``run_id`` (one per invocation).
 * Progress: a line per finished case (``--every N``: every N-th case, and every case that is
   not ok) with the elapsed time and an estimate of the time left; ``--quiet``: none.
@@ -73,15 +74,9 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import yaml
 
+from quad_analysis.metrics import LAST_WINDOW
 from quad_analysis.study import (
-    AERO,
-    CONTROLLER_PRESETS,
-    CONTROLLERS,
-    DRAG,
-    LAST_WINDOW,
-    SENSORS,
     STABLE_BOUND,
-    budget_efforts,
     canonical_json,
     key_of,
     load_table,
@@ -91,6 +86,8 @@ from quad_analysis.study import (
     write_part,
 )
 from quad_common import exit_codes
+
+from .study_grid import AERO, CONTROLLER_PRESETS, CONTROLLERS, DRAG, GRID, SENSORS
 
 
 @dataclass(frozen=True)
@@ -121,9 +118,20 @@ class Case:
         if self.drag not in DRAG:
             raise ValueError(f'unknown drag setting {self.drag!r} (known: {", ".join(DRAG)})')
         return {**json.loads(self.preset_values), **json.loads(self.overrides),
-                'wind_model': f'dryden_{self.form}',
+                'wind_model': wind_model_of(self.form),
                 'drag_coefficients': list(DRAG[self.drag]), 'w20': float(self.w20),
                 'seed': int(self.seed)}
+
+
+def wind_model_of(form: str) -> str:
+    """The wind model a ``--forms`` value selects: any registered wind model by its name, or a
+    Dryden form by its short name ('paper' = ``dryden_paper``, 'mil' = ``dryden_mil``)."""
+    from quad_wind.models import WIND_MODELS
+    for name in (form, f'dryden_{form}'):
+        if name in WIND_MODELS:
+            return name
+    raise ValueError(f'unknown wind model {form!r} (known: '
+                     f'{", ".join(WIND_MODELS.names())}, or a Dryden form: paper, mil)')
 
 
 def preset_path(name: str) -> Path:
@@ -170,6 +178,9 @@ def make_cases(seeds: Iterable[int], w20s: Iterable[float], controllers: Iterabl
         _known('aerodynamics condition', a, AERO)
     for d in drags:
         _known('drag setting', d, DRAG)
+    forms = list(forms)
+    for f in forms:
+        wind_model_of(f)
     cases = []
     base = canonical_json(dict(overrides or {}))
     for c in controllers:
@@ -194,17 +205,6 @@ def make_cases(seeds: Iterable[int], w20s: Iterable[float], controllers: Iterabl
 # --------------------------------------------------------------------------------------------
 # One case (runs on a worker)
 # --------------------------------------------------------------------------------------------
-
-def _rmse_last(record, seconds: float) -> float | None:
-    import numpy as np
-
-    from quad_analysis.metrics import position_errors
-    keys, e = position_errors(record)
-    if not len(keys):
-        return None
-    sel = keys >= keys[-1] - round(seconds * 1e6)
-    return float(np.sqrt(np.mean(np.sum(e[sel] ** 2, axis=1))))
-
 
 def _cell(v: Any) -> Any:
     """Parquet-friendly scalar: lists become JSON, non-finite floats None."""
@@ -237,8 +237,6 @@ def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
         for k in ('scenario', 'seed', 'parameter_hash'):
             metrics.pop(k, None)
         row.update({k: _cell(v) for k, v in metrics.items()})
-        row['rmse_3d_last_5s'] = _rmse_last(rec, LAST_WINDOW)
-        row.update(budget_efforts(rec, scenario.flat(params)))
         row['parameter_hash'] = phash
         if failure is not None:
             row.update(status='diverged', failure=failure)
@@ -393,7 +391,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('--w20', default='0,5,10,15', help='comma-separated W20 values, m/s')
     r.add_argument('--controllers', default='eso_mpc,pid,mpc_no_eso,se3,indi',
                    help=f'comma-separated, from {", ".join(CONTROLLERS)} or --define')
-    r.add_argument('--forms', default='paper', help="Dryden forms: 'paper', 'mil'")
+    r.add_argument('--forms', default='paper',
+                   help="comma-separated wind models: a Dryden form ('paper', 'mil') or any "
+                        'registered wind model (dryden_paper, dryden_mil, gust, ...)')
     r.add_argument('--drag', default='off', help="linear rotor drag: 'off' ([0, 0, 0]) "
                                                  "and/or 'on' ([0.1, 0.1, 0.2] N s/m)")
     r.add_argument('--sensors', default='none',
@@ -442,7 +442,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == 'report':
         try:
-            path = report(args.table, args.out)
+            path = report(args.table, args.out, GRID)
         except SystemExit as exc:  # report's own one-line refusal (e.g. an empty table)
             print(f'quad-sweep: {exc.code}', file=sys.stderr)
             return exit_codes.BAD_INPUT

@@ -74,7 +74,8 @@ REFERENCE = NodeSpec(
     'reference', 'quad_control', 'reference', 'quad_control.reference_node',
     'quad_control.reference_node:ReferenceNode', ('reference', 'lockstep'),
     ('quad_control.references',), inputs=(T.CLOCK,), outputs=(T.REFERENCE,),
-    core='quad_control.reference_core:ReferenceCore', description='reference trajectory (helix, waypoints, missions)',
+    core='quad_control.reference_core:ReferenceCore',
+    description='reference trajectory (helix, waypoints, missions)',
     side_inputs=T.MISSIONS)
 POSITION_CONTROLLER = NodeSpec(
     'position_controller', 'quad_control', 'position_controller', 'quad_control.position_node',

@@ -31,10 +31,17 @@ class Entry(Generic[T]):
     """One implementation: how to build it and the parameters it reads beyond the host's."""
 
     name: str
-    factory: Callable[[Mapping[str, Any]], T]
+    #: builds the implementation from its host's parameters (a metric: from the run context)
+    factory: Callable[[Any], T]
     parameters: tuple[ParamSpec, ...]
     description: str
     checks: tuple[CrossCheck, ...] = ()
+    #: what else the role records per entry (a metric: its unit and its sub-keys' units)
+    extra: tuple[tuple[str, Any], ...] = ()
+
+    def get(self, key: str, default: Any = None) -> Any:
+        """One item of ``extra``."""
+        return dict(self.extra).get(key, default)
 
 
 class Names(Sequence[str]):
@@ -67,11 +74,13 @@ class Registry(Generic[T]):
         self.protocol = protocol
         self._entries: dict[str, Entry[T]] = {}
 
-    def register(self, name: str, factory: Callable[[Mapping[str, Any]], T],
+    def register(self, name: str, factory: Callable[[Any], T],
                  parameters: Sequence[ParamSpec] = (), description: str = '',
-                 checks: Sequence[CrossCheck] = ()) -> None:
+                 checks: Sequence[CrossCheck] = (), extra: Mapping[str, Any] | None = None
+                 ) -> None:
         """Add ``name`` with the parameters it reads beyond its host's (and their cross-checks);
-        a parameter another entry declares too must be the same spec."""
+        a parameter another entry declares too must be the same spec.  ``extra``: what else
+        the role records per entry (``Entry.get``)."""
         if name in self._entries:
             raise RegistryError(f'{self.role} {name!r} is registered already')
         mine = {p.name: p for p in parameters}
@@ -81,7 +90,7 @@ class Registry(Generic[T]):
                     raise RegistryError(f'{self.role} {name!r}: parameter {p.name!r} is '
                                         f'declared differently by {other.name!r}')
         self._entries[name] = Entry(name, factory, tuple(parameters), description,
-                                    tuple(checks))
+                                    tuple(checks), tuple((extra or {}).items()))
 
     def unregister(self, name: str) -> None:
         """Remove ``name`` (tests that register their own implementations clean up)."""

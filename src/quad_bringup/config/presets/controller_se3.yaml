@@ -1,6 +1,7 @@
 # Tuned gains of the 'se3' baseline (both loops 'se3', no observer compensation),
-# as quad-sweep flies it (quad_analysis.study.CONTROLLER_PRESETS).  Generated; re-tune
-# rather than edit.  Tuning command line (deterministic; run under nice -n 10 here):
+# as quad-sweep flies it (quad_bringup.study_grid.CONTROLLER_PRESETS).  Generated;
+# re-tune rather than edit.  Tuning command line (deterministic; run under nice -n 10
+# here):
 #   .venv/bin/python scripts/tune_baselines.py run --law se3 --jobs 2
 # Method and result: docs/baseline_tuning.md.  Lowest mean RMSE over [5, 40] s on the
 # paper scenario, (W20 m/s, wind seed) = (0, 101), (5, 101), (5, 102), with each run's

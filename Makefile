@@ -8,7 +8,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 DEMO_OUT ?= out/demo
 SEED ?= 1
 
-.PHONY: setup demo test test-fast lint bench study clean help
+.PHONY: setup demo test test-fast lint bench study pareto clean help
 
 help:
 	@echo "make setup   create .venv and install the packages (editable) and dependencies,"
@@ -21,6 +21,8 @@ help:
 	@echo "             writes docs/benchmark.{json,md} (BENCH_OLD=DIR: compare with a checkout)"
 	@echo "make study   study of 5 controllers under noise and drag (quad-sweep, 2400 runs, resumable):"
 	@echo "             results/study.parquet, docs/study.md, docs/figures/study_*.png"
+	@echo "make pareto  every law tuned per condition at 16 effort budgets (scripts/pareto.py),"
+	@echo "             results/pareto.parquet, docs/pareto.md; adds the tuned laws to the study"
 
 # ros2_ws/interfaces: tf2_msgs built from source (no wheel; docs/tf2_msgs.md), about 15 s
 INTERFACES := ros2_ws/interfaces/requirements.txt scripts/build_interfaces.sh \
@@ -66,6 +68,18 @@ study: setup
 	$(VENV)/bin/quad-sweep run --seeds 20 --w20 0,5,10,15 \
 		--controllers eso_mpc,pid,mpc_no_eso,se3,indi --sensors none,mocap,vio --aero paper,drag \
 		--out results/study.parquet --every 50 --allow-unstable
+	$(VENV)/bin/quad-sweep report --table results/study.parquet --out docs
+
+# Every law tuned the same way per condition (scripts/pareto.py: results/pareto.parquet, the
+# presets controller_<law>_<condition>.yaml, docs/pareto.md), then the study's conditions with
+# the five tuned laws added to results/study.parquet and docs/study.md regenerated
+pareto: setup
+	$(PY) scripts/pareto.py run --jobs 2
+	$(PY) scripts/pareto.py report
+	$(VENV)/bin/quad-sweep run --seeds 20 --w20 0,5,10,15 \
+		--controllers eso_mpc_tuned,mpc_no_eso_tuned,pid_tuned,se3_tuned,indi_tuned \
+		--sensors none,mocap,vio --aero paper,drag --out results/study.parquet --every 50 \
+		--allow-unstable
 	$(VENV)/bin/quad-sweep report --table results/study.parquet --out docs
 
 clean:

@@ -503,6 +503,54 @@ def _sweep_walls(df) -> str:
             f'case\'s end ({busy / wall:.2f} cases running on average).' if wall > 0 else '')
 
 
+#: The reference of the equal-effort comparison: the ESO-MPC tuned like every other law.
+TUNED_REFERENCE = 'eso_mpc_tuned'
+
+
+def _tuned_section(df, grid: StudyGrid) -> list[str]:
+    """'All tuned at equal effort': per condition and W20, the law with the lowest median RMSE
+    among the ``*_tuned`` controllers and each one's paired win rate against the tuned ESO-MPC
+    (pooled over W20: stratified bootstrap).  Empty when the table has no tuned controllers."""
+    tuned = [c for c in _ordered(df.controller, grid.controllers) if c.endswith('_tuned')]
+    if TUNED_REFERENCE not in tuned or len(tuned) < 2:
+        return []
+    others = [c for c in tuned if c != TUNED_REFERENCE]
+    lines = ['## All tuned at equal effort', '',
+             'Every law tuned by the same procedure in each condition, at most the paper '
+             'ESO-MPC\'s force and moment effort on the tuning runs (`<law>_tuned`: the presets '
+             '`controller_<law>_<condition>.yaml` of `scripts/pareto.py`; method and fronts in '
+             '`docs/pareto.md`). Winner = lowest median RMSE over [5, 40] s; win rate = paired '
+             f'against {grid.label(TUNED_REFERENCE)} with its 95 % bootstrap interval '
+             '(1 = the law always has the lower RMSE).', '',
+             '| condition | W20 (m/s) | winner (median RMSE, m) | '
+             + ' | '.join(f'{grid.label(c)} win rate' for c in others) + ' |',
+             '|---|---|---|' + '---|' * len(others)]
+    for s in _ordered(df.sensor, grid.sensors):
+        for a in _ordered(df.aero, grid.aero):
+            sub = df[(df.sensor == s) & (df.aero == a) & df.controller.isin(tuned)]
+            if not len(sub) or TUNED_REFERENCE not in set(sub.controller):
+                continue
+            w20s = sorted(set(sub.w20))
+            for w in [*w20s, None]:
+                part = sub if w is None else sub[sub.w20 == w]
+                med = {c: quantile(stat_values(part[part.controller == c], RMSE), 0.5)
+                       for c in tuned if len(part[part.controller == c])}
+                best = min(med, key=lambda c: med[c])
+                cells = []
+                for c in others:
+                    sc = win_scores(part, c, reference=TUNED_REFERENCE)
+                    if not len(sc):
+                        cells.append('-')
+                        continue
+                    lo, hi = bootstrap_ci(sc.score.to_numpy(float),
+                                          sc.w20.to_numpy(float) if w is None else None)
+                    cells.append(f'{win_rate(sc.score):.2f} [{lo:.2f}, {hi:.2f}]')
+                lines.append(f'| {grid.condition_label(s, a)} | '
+                             f'{"all" if w is None else f"{w:g}"} | '
+                             f'{grid.label(best)} {med[best]:.4f} | ' + ' | '.join(cells) + ' |')
+    return [*lines, '']
+
+
 def report(table_path: str | Path, out_dir: str | Path, grid: StudyGrid) -> Path:
     """Write ``<out_dir>/study.md`` and ``<out_dir>/figures/study_*.png`` from a sweep table
     whose controllers and conditions ``grid`` defines."""
@@ -660,11 +708,15 @@ def report(table_path: str | Path, out_dir: str | Path, grid: StudyGrid) -> Path
         'pooled). `control_effort` = int ||[U1 - m g, U2, U3, U4]||^2 dt (the registered '
         'metric).', '',
         *body,
+        *_tuned_section(df, grid),
         '## Caveats', '',
-        '* The gains of every baseline were tuned without sensor noise and without drag, and '
-        'the ESO-MPC keeps the paper\'s observer bandwidths: no controller is retuned per '
-        'condition. `docs/bandwidth_noise.md` shows how much a lower position observer '
-        'bandwidth recovers for the ESO-MPC under VIO noise.',
+        '* As published, the gains of every baseline were tuned without sensor noise and '
+        'without drag, and the ESO-MPC keeps the paper\'s observer bandwidths: none of them is '
+        'retuned per condition' + ('; the `_tuned` controllers are (above).'
+                                   if _tuned_section(df, grid) else
+                                   '. `docs/bandwidth_noise.md` shows how much a lower '
+                                   'position observer bandwidth recovers for the ESO-MPC '
+                                   'under VIO noise.'),
         '* The sensor noise is white at 100 Hz, harsher step to step than a real estimator '
         '(docs/results.md, "Sensor noise, drag and motor lag"); VIO adds a latency on position and '
         'velocity only.',

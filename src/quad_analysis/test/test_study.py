@@ -155,3 +155,31 @@ def test_report_of_a_constructed_table(tmp_path):
         png = tmp_path / 'docs' / 'figures' / name
         assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
         assert f'](figures/{name})' in text
+
+
+def test_the_equal_effort_section_compares_the_tuned_laws_with_the_tuned_eso_mpc(tmp_path):
+    """With ``*_tuned`` controllers in the table the report adds 'All tuned at equal effort':
+    8 seeds at W20 5 and 10, the tuned PID better than the tuned ESO-MPC on 6 of 8 at each
+    (pooled 12/16 = 0.75), so it wins the median; the published controllers stay compared
+    with the published ESO-MPC as before."""
+    rows = []
+    for w in (5.0, 10.0):
+        for seed in range(1, 9):
+            rows.append(_row('eso_mpc', w, seed, 0.03))
+            rows.append(_row('eso_mpc_tuned', w, seed, 0.02))
+            rows.append(_row('pid_tuned', w, seed, 0.01 if seed <= 6 else 0.05))
+    table = tmp_path / 't.parquet'
+    pd.DataFrame(rows).to_parquet(table, index=False)
+    grid = study.StudyGrid(controllers={'eso_mpc': {}, 'eso_mpc_tuned': {}, 'pid_tuned': {}},
+                           controller_presets={}, sensors={'none': ()}, aero={'paper': ()},
+                           controller_labels={'eso_mpc_tuned': 'ESO-MPC, tuned',
+                                              'pid_tuned': 'PID, tuned'},
+                           sensor_labels={'none': 'exact state'},
+                           aero_labels={'paper': 'paper aerodynamics'})
+    text = study.report(table, tmp_path / 'docs', grid).read_text()
+    assert '## All tuned at equal effort' in text
+    lo, hi = study.bootstrap_ci([1.0] * 6 + [0.0] * 2 + [1.0] * 6 + [0.0] * 2,
+                                [5.0] * 8 + [10.0] * 8)
+    assert ('| exact state, paper aerodynamics | all | PID, tuned 0.0100 | '
+            f'0.75 [{lo:.2f}, {hi:.2f}] |') in text
+    assert 'the `_tuned` controllers are (above)' in text

@@ -46,6 +46,33 @@ AERO_LABELS = {'paper': 'paper aerodynamics', 'drag': 'rotor + parasitic drag',
 #: ``--drag`` values: linear rotor drag D = diag(dx, dy, dz) in base_link [N s/m].
 DRAG = {'off': [0.0, 0.0, 0.0], 'on': [0.1, 0.1, 0.2]}
 
-GRID = StudyGrid(CONTROLLERS, CONTROLLER_PRESETS, SENSORS, AERO, CONTROLLER_LABELS,
+#: The laws scripts/pareto.py tunes; ``<law>_tuned`` flies the law with the gains it tuned at
+#: the paper ESO-MPC's effort in the case's condition (``controller_<law>_<condition>.yaml``).
+TUNED_LAWS = ('eso_mpc', 'mpc_no_eso', 'pid', 'se3', 'indi')
+#: (sensor, aero) -> the tuned condition whose preset a ``_tuned`` controller flies there.
+#: Sensor noise sets the observer bandwidths, so a noisy condition with drag flies the noise's
+#: preset; only the exact state has a drag-tuned one.
+TUNED_CONDITION = {('none', 'paper'): 'none', ('mocap', 'paper'): 'mocap',
+                   ('vio', 'paper'): 'vio', ('none', 'drag'): 'drag',
+                   ('mocap', 'drag'): 'mocap', ('vio', 'drag'): 'vio'}
+CONTROLLERS.update({f'{law}_tuned': {} for law in TUNED_LAWS})
+CONTROLLER_LABELS.update({f'{law}_tuned': f'{CONTROLLER_LABELS[law]}, tuned'
+                          for law in TUNED_LAWS})
+
+
+def controller_presets(controller: str, sensor: str, aero: str) -> tuple[str, ...]:
+    """The presets a named controller flies with in a condition (tuned gains)."""
+    if controller.endswith('_tuned'):
+        condition = TUNED_CONDITION.get((sensor, aero))
+        if condition is None:
+            raise ValueError(f'{controller}: no tuned preset for sensor {sensor!r} with aero '
+                             f'{aero!r} (tuned: {", ".join(map(str, TUNED_CONDITION))})')
+        return (f'controller_{controller[:-len("_tuned")]}_{condition}',)
+    return CONTROLLER_PRESETS.get(controller, ())
+
+
+GRID = StudyGrid(CONTROLLERS, {**CONTROLLER_PRESETS, **{
+                     f'{law}_tuned': (f'controller_{law}_<condition>',) for law in TUNED_LAWS}},
+                 SENSORS, AERO, CONTROLLER_LABELS,
                  SENSOR_LABELS, AERO_LABELS, defined_in='quad_bringup.study_grid',
                  presets_in='src/quad_bringup/config/presets/')

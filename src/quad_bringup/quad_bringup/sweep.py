@@ -87,7 +87,7 @@ from quad_analysis.study import (
 )
 from quad_common import exit_codes
 
-from .study_grid import AERO, CONTROLLER_PRESETS, CONTROLLERS, DRAG, GRID, SENSORS
+from .study_grid import AERO, CONTROLLERS, DRAG, GRID, SENSORS, controller_presets
 
 
 @dataclass(frozen=True)
@@ -188,11 +188,12 @@ def make_cases(seeds: Iterable[int], w20s: Iterable[float], controllers: Iterabl
             raise ValueError(f'unknown controller {c!r} (known: {", ".join(defs)}; '
                              'add one with --define NAME=JSON)')
         extra = canonical_json({**(overrides or {}), **defs[c]})
-        own = CONTROLLER_PRESETS.get(c, ()) if c not in (definitions or {}) else ()
+        defined = c in (definitions or {})
         for form in forms:
             for drag in drags:
                 for sensor in sensors:
                     for aero in aeros:
+                        own = () if defined else controller_presets(c, sensor, aero)
                         presets = canonical_json(preset_values(
                             (*SENSORS[sensor], *AERO[aero], *own)))
                         for w in w20s:

@@ -10,7 +10,9 @@ series ``record.npz`` and ``metrics.json``/``metrics.md``.
 
 Faults: a node that dies stops the run (exit 1, naming it with its last log lines); an
 incomplete run is refused (exit 1) unless ``--allow-partial``; earlier results are never
-overwritten (exit 2) unless ``--force``, and no symlink inside ``--out`` is followed; every
+overwritten (exit 2) unless ``--force`` (an incomplete run this launcher left is replaced:
+``Outputs``), and no symlink inside ``--out`` is followed; a bag that cannot be written (a
+full disk) stops the run with exit 2 and the recorder's line, the bag closed; every
 output is written under a temporary name and renamed when complete; each child dies with the
 launcher (PR_SET_PDEATHSIG); the default ROS domain is one no other launch of this user holds
 (a lock file per domain, held by the launcher and its children).
@@ -424,19 +426,62 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None]) -> None:
         raise
 
 
+#: The hidden file that marks the outputs in --out as an incomplete run of this launcher:
+#: written first, removed once metrics.json is written (see ``Outputs``).
+INCOMPLETE = '.run-incomplete'
+#: Its first line (a file of that name without it is not the launcher's).
+INCOMPLETE_TAG = 'quad-run: incomplete run (removed when metrics.json is written)'
+
+
 class Outputs:
-    """The output folder: refuses to overwrite earlier results, writes atomically."""
+    """The output folder: refuses to overwrite earlier results, writes atomically.
+
+    A run marks its --out with ``INCOMPLETE`` (a hidden file, held with ``flock`` while the
+    launch runs) before it writes anything and removes the mark once metrics.json is written.
+    Outputs under a mark that no launch holds any more are an incomplete run (a full disk, a
+    node that died, an interrupt): the next launch into that --out replaces them (``replaced``
+    names them) instead of refusing; the outputs of a complete run (metrics.json), or without
+    the mark, still need --force, and a folder a running launch writes into is refused.
+    """
 
     def __init__(self, out: Path, force: bool) -> None:
         self.out = out
         self.force = force
         self._created: list[Path] = []   # folders ``prepare`` made, innermost first
+        self._mark: int | None = None    # the fd of this run's INCOMPLETE, locked
+        #: the outputs of an earlier incomplete run that ``prepare`` removed
+        self.replaced: list[str] = []
 
     def existing(self) -> list[str]:
         return [n for n in OUTPUTS if os.path.lexists(self.out / n)]
 
+    def _marked_incomplete(self) -> bool:
+        """--out holds this launcher's mark of an incomplete run and no metrics.json;
+        refused (exit 2) while the launch that wrote it still runs."""
+        mark = self.out / INCOMPLETE
+        if mark.is_symlink() or not mark.is_file() or os.path.lexists(self.out / 'metrics.json'):
+            return False
+        try:
+            fd = os.open(mark, os.O_RDONLY | getattr(os, 'O_NOFOLLOW', 0) | os.O_CLOEXEC)
+        except OSError:
+            return False
+        try:
+            text = os.read(fd, 4096).decode(errors='replace').splitlines()
+            if not text or text[0] != INCOMPLETE_TAG:
+                return False
+            try:
+                fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except OSError:
+                pid = text[1] if len(text) > 1 else '?'
+                raise LaunchError(f'{self.out} is being written by a running launch ({pid}); '
+                                  'choose another --out', EXIT_BAD_INPUT) from None
+            return True
+        finally:
+            os.close(fd)
+
     def check(self) -> None:
-        """Refuse (exit 2) an --out that is not a folder, or earlier results without --force."""
+        """Refuse (exit 2) an --out that is not a folder, or earlier results without --force
+        (an incomplete run of this launcher is not refused: ``prepare`` replaces it)."""
         if os.path.lexists(self.out) and not self.out.is_dir():
             raise LaunchError(f'--out {self.out} exists and is not a folder', EXIT_BAD_INPUT)
         for parent in self.out.parents:
@@ -444,18 +489,24 @@ class Outputs:
                 raise LaunchError(f'--out {self.out}: {parent} is not a folder', EXIT_BAD_INPUT)
         found = self.existing()
         if found and not self.force:
+            if self._marked_incomplete():
+                self.replaced = found
+                return
             raise LaunchError(f'{self.out} holds the results of an earlier run '
                               f'({", ".join(found)}); choose another --out or give --force',
                               EXIT_BAD_INPUT)
 
     def prepare(self) -> None:
-        """Create the folder; with --force remove earlier outputs (a symlink itself only)."""
+        """Create the folder; with --force (or over an incomplete run) remove earlier outputs
+        (a symlink itself only); mark the folder as holding an incomplete run."""
         try:
             self._created = [p for p in (self.out, *self.out.parents)
                              if not os.path.lexists(p)]
             self.out.mkdir(parents=True, exist_ok=True)
-            for name in self.existing():
+            for name in [*self.existing(), INCOMPLETE]:
                 p = self.out / name
+                if not os.path.lexists(p):
+                    continue
                 if p.is_symlink() or not p.is_dir():
                     p.unlink()
                 else:
@@ -463,10 +514,33 @@ class Outputs:
         except OSError as exc:
             raise LaunchError(f'cannot use --out {self.out}: {_os_reason(exc, self.out)}',
                               EXIT_BAD_INPUT) from None
+        mark = self.out / INCOMPLETE
+        flags = (os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, 'O_NOFOLLOW', 0)
+                 | os.O_CLOEXEC)
+        try:
+            self._mark = os.open(mark, flags, 0o644)
+            fcntl.flock(self._mark, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            os.write(self._mark, f'{INCOMPLETE_TAG}\npid {os.getpid()}\n'.encode())
+        except OSError as exc:
+            raise LaunchError(f'cannot write {mark}: {_os_reason(exc, mark)}',
+                              EXIT_BAD_INPUT) from None
+
+    def complete(self) -> None:
+        """The run's outputs are complete: remove the mark."""
+        with contextlib.suppress(OSError):
+            (self.out / INCOMPLETE).unlink()
+        self.release()
+
+    def release(self) -> None:
+        """Drop the lock on the mark (the mark itself stays: the run is incomplete)."""
+        if self._mark is not None:
+            os.close(self._mark)
+            self._mark = None
 
     def discard(self) -> None:
         """Remove what this run wrote (every output: ``prepare`` removed earlier ones), and
         the folders it created if they are left empty."""
+        self.complete()
         for name in OUTPUTS:
             p = self.out / name
             with contextlib.suppress(OSError):
@@ -621,6 +695,7 @@ def _prepare_only(outputs: 'Outputs', params: dict, params_file: Path, run_info:
     print(f'{PROG}: wrote {params_file} (every node) and {recorder_file} (the recorder, '
           f'bag {outputs.out / "bag"}); start each node with --ros-args -r __ns:=/{NAMESPACE} '
           '--params-file <file>')
+    outputs.complete()
     return 0
 
 
@@ -706,6 +781,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
     nodes: list = []
     executor = None
     recorder = collector = plant = None
+    write_failure = False
     try:
         nodes = inprocess.build_nodes(str(params_file), ctx,
                                       [n for n in graph.GRAPH_NODES if n in names])
@@ -737,15 +813,18 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
         for n in nodes:
             executor.add_node(n)
         failed = lambda: plant is not None and plant.failure is not None  # noqa: E731
-        ok = spin_until(executor, lambda: failed() or finished() or bool(_refusals(nodes)),
-                                  timeout, lambda: progress.show(monitor.sim_time))
-        refusals = _refusals(nodes)
+        unwritable = lambda: recorder is not None and recorder.write_failed  # noqa: E731
+        ok = spin_until(executor, lambda: (failed() or finished() or unwritable()
+                                           or bool(_refusals(nodes))),
+                        timeout, lambda: progress.show(monitor.sim_time))
+        write_failure = unwritable()   # raised once the recorder has closed the bag
+        refusals = [] if write_failure else _refusals(nodes)
         if refusals:   # refused to start (a busy domain): the first node's one line
             raise LaunchError(refusals[0], EXIT_BAD_INPUT, refused=True)
-        if not ok:
+        if not ok and not write_failure:
             raise LaunchError(f'timeout: the run did not reach its end within {timeout:g} s '
                               f'(simulated time {monitor.sim_time:.2f} s)', EXIT_TIMEOUT)
-        if failed():
+        if failed() and not write_failure:
             # steps 0 .. ran - 1 were published, the last ones maybe not delivered yet
             ran = plant.expected_step
             if recorder is not None:
@@ -765,6 +844,10 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
             for n in nodes:
                 n.destroy_node()
             rclpy.shutdown(context=ctx)
+    if write_failure and recorder is not None:
+        # the bag could not be written (a full disk): one line naming the file and what the
+        # closed bag holds; the graph is stopped, nothing removed
+        raise LaunchError(f'recorder: {recorder.failure_line()}', EXIT_BAD_INPUT)
     failure = f'plant: {plant.failure}' if plant is not None and plant.failure else None
     rec = _collector_record(collector, failure) if collector is not None else \
         _bag_record(bag, failure)
@@ -989,6 +1072,13 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
                     if 'recorder' in group.procs:
                         _finish_recording_at(clock, executor, group, clock.sim_time)
                     break
+                if name == graph.RECORDER.name and code == EXIT_BAD_INPUT and (
+                        clock.next > 0 or 'cannot write' in group.last_line(name)):
+                    # the bag could not be written (a full disk): the recorder's line says
+                    # which file and what the bag holds; the graph is stopped, nothing removed
+                    raise LaunchError(group.last_line(name) or (
+                        f'recorder: exit code 2 while recording into {bag} (its log in '
+                        f'{log_dir} says nothing: is the disk full?)'), EXIT_BAD_INPUT)
                 if code == EXIT_BAD_INPUT:
                     # a node exits 2 only before its first step (bad parameters, a busy
                     # domain); /clock may be another graph's, so it does not tell
@@ -1129,6 +1219,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             if mode != 'no-ros' and not args.prepare:
                 lease = choose_domain(args.domain_id, f'--out {out}')
             outputs.prepare()
+            if outputs.replaced:
+                progress.note(f'replacing the incomplete run left in {out} '
+                              f'({", ".join(outputs.replaced)}; no metrics.json)')
             bag = out / 'bag' if record_bag else None
             # the recorder (or, without one, the collector) is matched before step 0 and
             # the plant waits for its acknowledgements: no step is lost to a slow sink
@@ -1187,6 +1280,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if 'free_running_skipped' in report:
                 metrics['free_running_skipped'] = report['free_running_skipped']
             outputs.write_metrics(metrics)
+            outputs.complete()
         except KeyboardInterrupt:
             progress.close()
             print(f'{PROG}: interrupted; every node stopped, bag (if any) closed in {out}',
@@ -1199,6 +1293,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             _error(str(exc))
             return exc.code
         finally:
+            outputs.release()
             if lease is not None:
                 lease.release()
     if rec.meta.get('failure'):

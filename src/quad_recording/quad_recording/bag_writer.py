@@ -24,6 +24,7 @@ Every problem with a bag is a :class:`BagError` with a one-line message.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import re
@@ -50,6 +51,16 @@ class BagError(Exception):
 
     def __init__(self, message: str) -> None:
         super().__init__(' '.join(str(message).split()))
+
+
+class BagWriteError(BagError):
+    """The bag's file could not be written (a full disk): ``cannot write FILE: REASON``.
+    The writer refuses every later write with the same error; ``close`` keeps what was
+    written (see :class:`BagWriter`)."""
+
+    @classmethod
+    def of(cls, err: OSError, path: Path) -> 'BagWriteError':
+        return cls(f'cannot write {err.filename or path}: {err.strerror or err}')
 
 
 # --- offered QoS profiles, as rosbag2 Jazzy writes them -----------------------------------------
@@ -215,6 +226,12 @@ class BagWriter:
     Opens the bag at construction (the folder must not exist).  Message definitions come from
     the ROS 2 Jazzy typestore, so the bag is self-describing.  ``close`` is idempotent and also
     runs on ``with`` exit; writes after ``close`` raise ``BagError``.  Thread-safe (one lock).
+
+    A write the file system refuses (ENOSPC, EDQUOT, EFBIG) raises :class:`BagWriteError`, kept
+    in ``error``; every later write raises it again.  ``close`` then ends the file with what
+    it holds (the MCAP storage cuts the failed chunk off; the summary and metadata.yaml are
+    written if they fit) and never raises for the full disk; ``sound`` says whether the bag
+    was closed with its summary (else the reader salvages it: ``--recover``).
     """
 
     def __init__(self, path: str | Path, storage: Any = 'mcap', *, typestore: Any = None) -> None:
@@ -227,6 +244,10 @@ class BagWriter:
         self._connections: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
         self._closed = False
+        #: the first write the file system refused (the writer writes nothing after it)
+        self.error: BagWriteError | None = None
+        #: after ``close``: True if the file was closed with its summary (a complete MCAP)
+        self.sound = False
         try:
             self._writer = _writer_class()(self.path, version=9,
                                            storage_plugin=_storage_plugin(storage))
@@ -281,7 +302,13 @@ class BagWriter:
         with self._lock:
             if self._closed:
                 raise BagError(f'bag {self.path} is closed')
-            self._writer.write(conn, int(t_ns), data)
+            if self.error is not None:
+                raise self.error
+            try:
+                self._writer.write(conn, int(t_ns), data)
+            except OSError as err:
+                self.error = BagWriteError.of(err, self.path)
+                raise self.error from None
             self.counts[conn.topic] += 1
 
     def set_custom_data(self, key: str, value: str | Mapping[str, Any]) -> None:
@@ -302,7 +329,11 @@ class BagWriter:
             write = getattr(self._writer.storage, 'write_metadata', None)
             if write is None:
                 return False
-            write(RUN_METADATA, {str(k): str(v) for k, v in custom.items()})
+            try:
+                write(RUN_METADATA, {str(k): str(v) for k, v in custom.items()})
+            except OSError as err:
+                self.error = BagWriteError.of(err, self.path)
+                raise self.error from None
             return True
 
     def close(self) -> None:
@@ -317,12 +348,34 @@ class BagWriter:
                 close_storage = storage.close
                 storage.close = lambda version, text: close_storage(version,
                                                                     _with_distro(text, ''))
-            self._writer.close()
             meta = self.path / 'metadata.yaml'
-            if meta.exists():
-                tmp = meta.with_suffix('.yaml.tmp')
-                tmp.write_text(_with_distro(meta.read_text(), '  '), 'utf8')
-                tmp.replace(meta)
+            try:
+                self._writer.close()
+                if meta.exists():
+                    tmp = meta.with_suffix('.yaml.tmp')
+                    tmp.write_text(_with_distro(meta.read_text(), '  '), 'utf8')
+                    tmp.replace(meta)
+            except OSError as err:
+                # a full disk: what the file holds stays; no partial metadata.yaml
+                self.error = self.error or BagWriteError.of(err, self.path)
+                with contextlib.suppress(OSError):
+                    meta.with_suffix('.yaml.tmp').unlink()
+            failed = getattr(storage, 'write_error', None)
+            if failed is not None and self.error is None:
+                self.error = BagWriteError.of(failed, self.path)
+            self.sound = self._storage_sound(storage)
+
+    @staticmethod
+    def _storage_sound(storage: Any) -> bool:
+        """The MCAP file ends with its footer (sqlite3: always, its table is its summary)."""
+        path = getattr(storage, 'path', None)
+        if path is None or Path(path).suffix != '.mcap':
+            return True
+        from .mcap_salvage import has_footer
+        try:
+            return has_footer(Path(path))
+        except OSError:
+            return False
 
     def _check_open(self) -> None:
         if self._closed:

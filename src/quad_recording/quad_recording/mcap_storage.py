@@ -15,12 +15,18 @@ What this writer adds to the rosbags MCAP storage it replaces, as rosbag2's MCAP
   message falls outside it, so a killed writer loses at most one chunk;
 * Schema, Channel and Metadata records outside chunks, written and flushed when they are
   added (the spec allows both places), so a killed writer's file still names every topic and
-  holds the metadata written at open (:meth:`McapStorage.write_metadata`).
+  holds the metadata written at open (:meth:`McapStorage.write_metadata`);
+* a write that fails (a full disk: ENOSPC, EDQUOT, EFBIG) is cut off: the file is truncated
+  back to the end of the last whole record, so it ends after a complete chunk, and the
+  storage is ``failed``; ``close`` then drops the chunk still in memory and writes the summary
+  if it fits, else truncates the file to the end of its data again (no footer: the bag reader
+  salvages it, ``quad-analyze --recover``).
 
 Compression is not supported (``CompressionMode.NONE`` only): the recorder writes raw CDR.
 """
 from __future__ import annotations
 
+import os
 import struct
 import zlib
 from pathlib import Path
@@ -75,8 +81,14 @@ class McapStorage:
         if getattr(compression, 'name', 'NONE') != 'NONE':
             raise ValueError(f'MCAP compression {compression!r} is not supported')
         self.path = Path(path) / f'{Path(path).name}.mcap'
-        self._file = self.path.open('xb')
+        # unbuffered: every record reaches the kernel as it is emitted, so a failed write
+        # leaves nothing pending in a buffer and the file can be cut at a record's end
+        self._file = self.path.open('xb', buffering=0)
         self._pos = 0
+        #: the OSError of a write that failed (None while every write succeeded)
+        self.failed: OSError | None = None
+        #: the first write that failed, kept after ``close`` (which never raises for it)
+        self.write_error: OSError | None = None
         self._crc = 0
         self._schemas: dict[str, int] = {}        # msgtype -> schema id
         self._schema_records: list[bytes] = []
@@ -97,9 +109,30 @@ class McapStorage:
 
     # ---- the file ----------------------------------------------------------------------------
     def _emit(self, data: bytes) -> None:
-        self._file.write(data)
+        if self.failed is not None:
+            raise self.failed
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[self._file.write(view):]   # a short write: the rest again
+        except OSError as err:
+            if err.filename is None:
+                err.filename = str(self.path)
+            self.failed = err
+            self.write_error = self.write_error or err
+            self._cut(self._pos)
+            raise
         self._crc = zlib.crc32(data, self._crc)
         self._pos += len(data)
+
+    def _cut(self, size: int) -> None:
+        """Truncate the file to ``size`` bytes (what the bytes of a failed write took is free
+        again)."""
+        try:
+            os.ftruncate(self._file.fileno(), size)
+            self._file.seek(size)
+        except OSError:
+            pass
 
     def _new_chunk(self) -> None:
         self._records = bytearray()
@@ -197,7 +230,24 @@ class McapStorage:
     def close(self, version: int, metadata: str) -> None:
         """Last chunk, rosbag2's metadata record, DataEnd, the summary and the footer."""
         del version  # the rosbag2 metadata document carries it
-        self.flush_chunk()
+        if self.failed is None:
+            try:
+                self.flush_chunk()
+            except OSError:
+                pass                   # ``failed`` is set and the chunk cut off
+        if self.failed is not None:
+            self.write_error = self.write_error or self.failed
+            self._new_chunk()          # its messages could not be written: dropped
+            self.failed = None         # the summary may fit in the space the cut freed
+        data_end = self._pos
+        try:
+            self._close_summary(metadata)
+        except OSError as err:
+            self.write_error = self.write_error or err
+            self._cut(data_end)        # no footer: the reader salvages the chunks
+            self._file.close()
+
+    def _close_summary(self, metadata: str) -> None:
         self.write_metadata('rosbag2', {'serialized_metadata': metadata})
         self._emit(record(OP_DATA_END, _U32.pack(self._crc)))
         summary_start = self._pos
@@ -226,7 +276,7 @@ class McapStorage:
         footer = _RECORD.pack(OP_FOOTER, 20) + _U64.pack(summary_start) + _U64.pack(
             summary_offset_start)
         self._emit(footer)
-        self._file.write(_U32.pack(self._crc) + MAGIC)
+        self._emit(_U32.pack(self._crc) + MAGIC)
         self._file.close()
 
     def abort(self) -> None:

@@ -69,7 +69,15 @@ from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
 from quad_ros.sim_clock import guard_sim_time
 from quad_ros.sinks import sink_qos
 
-from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, TOPICS_KEY, BagError, BagWriter
+from .bag_writer import (
+    PARAMETERS_KEY,
+    RECORDER_KEY,
+    RUN_KEY,
+    TOPICS_KEY,
+    BagError,
+    BagWriteError,
+    BagWriter,
+)
 from .offered_qos import offered_qos
 from .tf_frames import RecorderFrames
 
@@ -108,8 +116,10 @@ class RecorderNode(Node):
         self._wall_last: float | None = None
         self._wall_start = time.time()
         self._started = time.monotonic()
-        #: why the recorder gave up (start-up timeout), printed as its one line, exit 1
+        #: why the recorder gave up, printed as its one line: the start-up timeout (exit 1),
+        #: a bag file it cannot write, e.g. on a full disk (exit 2, ``write_failed``)
         self.failure: str | None = None
+        self.failure_code = exit_codes.FAILED
         self._last_step: int | None = None
         self.sequences: dict[str, StepSequence] = {}
         self._names: dict[str, topics.Topic] = {}
@@ -130,7 +140,12 @@ class RecorderNode(Node):
         # recorder's bag keeps them)
         at_open = {custom: self.params[key] for key, custom in (
             ('metadata_json', PARAMETERS_KEY), ('run_json', RUN_KEY)) if self.params[key]}
-        self.writer.write_run_metadata({**at_open, TOPICS_KEY: names})
+        try:
+            self.writer.write_run_metadata({**at_open, TOPICS_KEY: names})
+        except BagWriteError as err:   # a full disk before the first message: exit 2
+            self.writer.close()
+            self.get_logger().fatal(str(err))
+            raise InvalidParametersExit(f'{self.get_name()}: {err}') from None
         self.set_stop_after(self.params['stop_after'])
         self.sim_clock = guard_sim_time(self, self.dt, lambda: self._last_step)
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
@@ -306,6 +321,8 @@ class RecorderNode(Node):
                 if self._wall_first is None:
                     self._wall_first = now
                 self._wall_last = now
+            except BagWriteError as err:
+                self._write_failed(err)
             except BagError:
                 return  # closed: a late message during shutdown
             except Exception as err:  # noqa: BLE001 - nothing a message holds may stop the bag
@@ -315,6 +332,18 @@ class RecorderNode(Node):
                     self.get_logger().error(f'{name}: message not recorded: '
                                             f'{type(err).__name__}: {err}')
         return callback
+
+    def _write_failed(self, err: BagWriteError) -> None:
+        """The bag's file refused a write (a full disk): stop recording, exit 2 with one line;
+        ``close`` keeps what the file holds."""
+        if self.failure is not None and self.failure_code == exit_codes.BAD_INPUT:
+            return
+        self.failure = f'{err} (recording stopped at simulated time {self._sim_ns * 1e-9:.2f} s)'
+        self.failure_code = exit_codes.BAD_INPUT
+        try:
+            self.get_logger().error(self.failure)
+        except Exception:  # noqa: BLE001 - the log may be on the full disk too
+            pass
 
     def _advanced(self) -> None:
         # every topic has delivered up to ``done`` (in order, one publisher each): the plant
@@ -345,6 +374,23 @@ class RecorderNode(Node):
     @property
     def closed(self) -> bool:
         return self._closed
+
+    @property
+    def write_failed(self) -> bool:
+        """The bag's file refused a write (``failure`` says which file and why)."""
+        return self.writer.error is not None and self.failure_code == exit_codes.BAD_INPUT
+
+    def failure_line(self) -> str | None:
+        """``failure``, and after ``close`` of a bag that could not be written what the bag
+        holds: closed with its summary, or its whole chunks for ``quad-analyze --recover``."""
+        if self.failure is None or not (self.write_failed and self._closed):
+            return self.failure
+        if self.writer.sound:
+            kept = 'the bag is closed with the steps written before'
+        else:
+            kept = ('the bag holds the chunks written before, without its summary: read it '
+                    'with quad-analyze --recover')
+        return f'{self.failure}; {kept}'
 
     def close(self) -> None:
         """Store the custom data and close the bag (idempotent)."""
@@ -446,10 +492,15 @@ def main(args: list[str] | None = None) -> int:
             executor.add_node(node)
             spin_until_stopped(executor, stop,
                                lambda: node.finished or node.failure is not None)
-            drain(executor, node)
+            if not node.write_failed:
+                drain(executor, node)
             if node.failure is not None:
-                print(f'{NODE_NAME}: {node.failure}', file=sys.stderr)
-                code = exit_codes.FAILED
+                node.close()     # first: the line says what the bag holds
+                try:
+                    print(f'{NODE_NAME}: {node.failure_line()}', file=sys.stderr)
+                except OSError:  # stderr may be a log file on the full disk
+                    pass
+                code = node.failure_code
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except SystemExit as exc:  # parameter errors, already logged

@@ -129,3 +129,53 @@ def test_bags_of_the_old_writer_without_crcs_still_read(tmp_path):
     rec = read_bag(path)
     assert len(rec.data['odometry']) == 50
     assert rec.data['odometry'].tolist() == expected_record().data['odometry'].tolist()
+
+
+def _chunk_ends(path: Path) -> list[int]:
+    """The file offsets where each chunk, with its MessageIndex records, ends (the next one's
+    start; the last: its own record's end)."""
+    chunks = check_mcap(path).chunks
+    starts = sorted(chunks)
+    return starts[1:] + [chunks[starts[-1]][0]]
+
+
+@pytest.mark.parametrize('room', ['summary fits', 'no room left'])
+def test_a_file_size_limit_mid_chunk_keeps_the_whole_chunks(tmp_path, room):
+    """A write the file system refuses (here RLIMIT_FSIZE, set from outside the writer: EFBIG,
+    as a full disk gives ENOSPC) cuts the file back to its last whole chunk; ``close`` then
+    writes the summary if it fits (a sound bag: ``sound``) or leaves the chunks without it
+    (read with ``recover``); either way the chunks before are kept and the error is named."""
+    ref = tmp_path / 'ref'
+    write_synthetic_bag(ref, steps=600)
+    ends = _chunk_ends(ref / 'ref.mcap')
+    size = (ref / 'ref.mcap').stat().st_size
+    summary = size - ends[-1]          # what the summary of the whole bag takes, at most
+    assert ends[3] - ends[2] > 2 * summary + 4096, (ends, summary)
+    limit = ends[2] + (2 * summary + 4096 if room == 'summary fits' else 16)
+    path = tmp_path / 'limited'
+    script = textwrap.dedent(f'''
+        import json, resource, signal, sys
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, ({limit}, {limit}))
+        from quad_recording.bag_writer import BagWriteError
+        from quad_recording import testing
+        try:
+            testing.write_synthetic_bag({str(path)!r}, steps=600)
+        except BagWriteError as err:
+            print(json.dumps({{'error': str(err)}}))
+            sys.exit(0)
+        sys.exit(1)
+    ''')
+    res = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert f'cannot write {path}/limited.mcap: File too large' in res.stdout, res.stdout
+    mcap = path / 'limited.mcap'
+    if room == 'summary fits':
+        assert check_mcap(mcap).sound
+        rec = read_bag(path)
+    else:
+        with pytest.raises(BagError, match='truncated bag'):
+            read_bag(path)
+        rec = read_bag(path, recover=True)
+    assert len(rec.data['odometry']) == 300   # chunks 0-2 (steps 0-299) whole, none cut

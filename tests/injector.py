@@ -1,6 +1,7 @@
 """A rogue publisher for the fault tests: joins a running graph and sends what it is told.
 
     python tests/injector.py MODE [--seconds S] [--count N] [--after T]
+                                  [--durability transient_local] [--before]
 
 Run with the graph's ROS_DOMAIN_ID.  It waits (at most 60 s) until the graph runs (a /clock
 message stamped at or after ``--after`` seconds, default 0, arrives), then:
@@ -14,6 +15,12 @@ message stamped at or after ``--after`` seconds, default 0, arrives), then:
 * ``clock``: rogue /clock messages, ``--count`` rounds of one of each kind in ``CLOCK_KINDS``
   (negative, huge, half a second behind the graph's newest clock, off the step grid, a
   nanosec field of 1e9 or more), 20 ms apart.
+
+``--durability transient_local`` publishes with a history (depth 100, as the graph's own
+publishers do), so a sink that matches later (every sink subscribes transient local to the
+graph's topics) gets the messages too; ``--before`` (``flood`` and ``malformed``) does not
+wait for a graph: it publishes at once (flood: ``--count`` step-0 copies per topic), prints
+``published N``, and stays ``--seconds`` with its history for the graph that starts then.
 
 It prints one line ``sent N`` and exits 0.  Uses rclpy message objects only (no project
 code), as a user's stray node would.
@@ -85,11 +92,20 @@ def main() -> int:
     ap.add_argument('--subscribers', type=int, default=1,
                     help='clock mode: wait (at most 10 s) until this many volatile /clock '
                          'subscribers are found and all of them matched')
+    ap.add_argument('--durability', choices=('volatile', 'transient_local'),
+                    default='volatile')
+    ap.add_argument('--before', action='store_true',
+                    help='flood, malformed: publish now, before any graph, and keep the '
+                         'history for --seconds')
     args = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node('injector', namespace='quad')
     qos = QoSProfile(depth=10)
+    if args.durability == 'transient_local':
+        qos = QoSProfile(depth=100, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     started: list = []
+    if args.before:
+        return before_graph(node, args, qos)
 
     def on_clock(msg: Clock) -> None:
         # this node hears its own rogue clocks too: take only the graph's (within a day, on
@@ -170,6 +186,31 @@ def main() -> int:
             odom.publish(msg)
             sent += 4
     time.sleep(0.5)
+    print(f'sent {sent}')
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+def before_graph(node, args, qos) -> int:
+    """``--before``: publish into the history now, then stay for the graph that starts."""
+    control = node.create_publisher(WrenchStamped, 'control', qos)
+    wind = node.create_publisher(Float64MultiArray, 'wind_velocity', qos)
+    sent = 0
+    if args.mode == 'flood':
+        for _ in range(args.count):
+            control.publish(wrench(0, 0, 7.26))
+            wind.publish(array(WIND_FIELDS, (0.0, 0.5, 0.0, 0.0, 0.5, 0.0, 0.0)))
+            sent += 2
+    else:
+        control.publish(wrench(-5, 0, 7.26))
+        wind.publish(array(WIND_FIELDS, (1e308, 0, 0, 0, 0, 0, 0)))
+        wind.publish(array(WIND_FIELDS[:4], (0.0, 0, 0, 0)))     # step 0, wrong length
+        sent = 3
+    print(f'published {sent}', flush=True)
+    end = time.monotonic() + args.seconds
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.1)
     print(f'sent {sent}')
     node.destroy_node()
     rclpy.shutdown()

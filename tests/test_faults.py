@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -424,3 +425,58 @@ def test_rogue_clocks_are_rejected_and_the_run_is_bit_identical(tmp_path, domain
                 continue
             assert f'rejected message on /clock as sim time ({reason}, 1 so far)' in log, \
                 (node, reason, log[-3000:])
+
+
+# --- rogue publishers with a history (transient local) ----------------------------------------
+TL = ['--durability', 'transient_local']
+
+
+@pytest.mark.parametrize('rogue, mode', [
+    (['flood', '--after', '1.0', '--seconds', '1', *TL], []),
+    (['malformed', '--after', '1.0', *TL], ['--in-process']),
+], ids=['flood-processes', 'malformed-in-process'])
+def test_transient_local_rogues_reach_the_sinks_and_are_rejected(tmp_path, domain_id, rogue,
+                                                                  mode):
+    """Rogue publishers with transient-local durability, which the sinks (subscribed transient
+    local to the graph's topics) match, unlike the volatile ones of the tests above: stale
+    step-0 copies (a flood) on /quad/control and /quad/wind_velocity, or the malformed
+    messages, mid-run.  The recorder and the visualizer reject them as the lockstep nodes do,
+    count them and log them with the topic; the recorder's counts are in the bag; the run
+    is bit-identical."""
+    out = tmp_path / 'run'
+    r_out, r_err, code, _, err = launch_beside_rogue(
+        [*SHORT_ARGS, '--real-time-factor', '2', *mode], out, domain_id, rogue)
+    assert r_out.strip().startswith('sent '), (r_out, r_err)
+    assert code == 0, err
+    assert_same_run(out, SHORT)
+    from quad_recording.bag_reader import read_bag
+    rejected = read_bag(out / 'bag').meta['recorder']['rejected_steps']
+    assert rejected.get('/quad/wind_velocity', {}).get('stale', 0) >= 1, rejected
+    for node in ('recorder', 'visualizer'):
+        if mode:
+            log = '\n'.join(ln for ln in err.splitlines() if f'[quad.{node}]' in ln)
+        else:
+            log = (out / 'logs' / f'{node}.log').read_text()
+        assert re.search(r'rejected message on /quad/wind_velocity as a step \((stale|malformed), '
+                         r'1 so far\)', log), (node, log[-3000:])
+
+
+def test_a_transient_local_rogue_before_the_graph_starts_is_refused(tmp_path, domain_id):
+    """A rogue with a history on the graph's topics before the graph starts (its stale step-0
+    messages would reach every sink that joins): the plant refuses to start beside a second
+    publisher of its input (exit 2, one line naming it); nothing is recorded."""
+    out = tmp_path / 'run'
+    early = inject('flood', domain_id, '--before', '--count', '5', '--seconds', '60', *TL)
+    try:
+        assert early.stdout.readline().strip() == 'published 10'
+        proc = start_launch([*SHORT_ARGS, '--no-viz'], out, domain_id)
+        try:
+            code, _, err = finish(proc, 90)
+        finally:
+            stop_tree(proc)
+            kill_recorded_children(out)
+    finally:
+        stop_tree(early)
+    assert code == 2, err
+    assert re.match(r'launch\.py: error: \w+: domain \d+ already has .*/quad/injector', err), err
+    assert not out.exists()

@@ -67,7 +67,7 @@ from quad_ros.node_main import StopFlag, make_executor, node_usage, parent_gone,
 from quad_ros.qos import ACK_EVERY, announcement_qos
 from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
 from quad_ros.sim_clock import guard_sim_time
-from quad_ros.sinks import sink_qos
+from quad_ros.sinks import Rejections, sink_qos
 
 from .bag_writer import (
     PARAMETERS_KEY,
@@ -111,6 +111,7 @@ class RecorderNode(Node):
         self.dt = self.params['time_step']
         self._closed = False
         self._bad: dict[str, int] = {}
+        self._rejections = Rejections(self)
         self._errors: dict[str, int] = {}
         self._wall_first: float | None = None
         self._wall_last: float | None = None
@@ -304,6 +305,8 @@ class RecorderNode(Node):
                         if n == 0:
                             self.get_logger().warning(f'{name}: {err}; recorded, not a step')
                 taken = seq is not None and step is not None and seq.offer(step, raw)
+                if not taken and seq is not None:
+                    self._rejections.note(name, seq)
                 if is_clock and taken:      # the run's own /clock moves the timeline
                     self._sim_ns = step_ns(step, dt)
                 t_ns = self._sim_ns
@@ -416,6 +419,9 @@ class RecorderNode(Node):
             'bag_path': self.bag_path, 'storage': self.params['storage'],
             'message_counts': self.counts, 'unstamped_messages': dict(self._bad),
             'unrecorded_messages': dict(self._errors), 'acknowledged_step': self.acknowledged,
+            # recorded, but not taken as the run's step (stale, duplicate, conflict, ...)
+            'rejected_steps': {n: dict(q.skipped) for n, q in self.sequences.items()
+                               if q.skipped},
             'wall_start': self._wall_start, 'wall_end': wall_end,
             'wall_first_message': self._wall_first, 'wall_last_message': self._wall_last,
             'wall_time': (None if self._wall_first is None or self._wall_last is None

@@ -76,4 +76,31 @@ class LateSubscriptions:
             self._timer = None
 
 
-__all__ = ['LOOK_PERIOD', 'LateSubscriptions', 'sink_qos']
+class Rejections:
+    """Logs what a sink's step sequences reject (``StepSequence.skipped``: stale, duplicate,
+    conflict, out_of_range, malformed), as the lockstep nodes log their rejections: the first
+    of each reason on each topic at once, then at most every ``THROTTLE`` s, with the count.
+
+    Call :meth:`note` after an offer that returned False (the accepted path costs nothing).
+    """
+
+    THROTTLE = 5.0
+
+    def __init__(self, node: Node) -> None:
+        self.node = node
+        self._seen: dict[str, dict[str, int]] = {}
+
+    def note(self, name: str, sequence: Any) -> None:
+        seen = self._seen.setdefault(name, {})
+        for reason, n in sequence.skipped.items():
+            if n == seen.get(reason, 0):
+                continue
+            seen[reason] = n
+            line = f'rejected message on {name} as a step ({reason}, {n} so far)'
+            if n == 1:   # rclpy wants one throttle per call site: two sites
+                self.node.get_logger().warning(line)
+            else:
+                self.node.get_logger().warning(line, throttle_duration_sec=self.THROTTLE)
+
+
+__all__ = ['LOOK_PERIOD', 'LateSubscriptions', 'Rejections', 'sink_qos']

@@ -44,7 +44,7 @@ from quad_ros.node_main import run_node
 from quad_ros.qos import tf_qos, visualization_qos
 from quad_ros.ros_params import declare_and_validate
 from quad_ros.sim_clock import guard_sim_time
-from quad_ros.sinks import LateSubscriptions
+from quad_ros.sinks import LateSubscriptions, Rejections
 
 from . import geometry as geo
 from .path_cdr import PathEncoder
@@ -102,6 +102,7 @@ class VisualizerNode(Node):
         self.published = 0
         self.last_frame: int | None = None
         self.rejected: Counter = Counter()
+        self._rejections = Rejections(self)
 
         self.sequences = {t.key: StepSequence(last_step=last_step) for t in SPEC.inputs}
         self.last_step = last_step
@@ -189,6 +190,8 @@ class VisualizerNode(Node):
         add = self.frames.add
         publish = self._publish
         dt, every = self.dt, self.every
+        name = self.resolve_topic_name(topic.name)
+        note = self._rejections.note
 
         def callback(buf: bytes) -> None:
             try:
@@ -199,12 +202,14 @@ class VisualizerNode(Node):
             except (MessageError, ValueError, OverflowError, struct.error) as err:
                 seq.reject('malformed')
                 self._reject(topic, str(err))
+                note(name, seq)
                 return
             if seq.offer(k, buf, value):
                 frame = add(key, k, value)
                 if frame is not None:
                     publish(k, frame)
                 return
+            note(name, seq)
             if seq.ahead:
                 for held_k, held in geo.resync(seq, RESYNC_HELD):
                     frame = add(key, held_k, held)

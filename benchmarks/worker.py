@@ -346,7 +346,11 @@ def task_graph(cfg: dict) -> dict:
     timers = {'read_back': None, 'bag_write': 0.0, 'bag_messages': 0, 'bag_close': 0.0}
     _patch_bag_writer(code, timers)
     from quad_bringup import launch
-    bag_record = launch._bag_record
+    try:   # the modes' own module since the launcher was split by job
+        from quad_bringup import modes as record_home
+    except ImportError:   # an older checkout: everything in launch.py
+        record_home = launch
+    bag_record = record_home._bag_record
 
     def timed_bag_record(*args, **kwargs):
         t = time.perf_counter()
@@ -354,7 +358,7 @@ def task_graph(cfg: dict) -> dict:
             return bag_record(*args, **kwargs)
         finally:
             timers['read_back'] = time.perf_counter() - t
-    launch._bag_record = timed_bag_record
+    record_home._bag_record = timed_bag_record
     argv = ([] if cfg['mode'] == 'processes' else ['--in-process']) + [
         '--quiet', '--out', str(out_dir), '--domain-id', str(cfg['domain']),
         '--timeout', str(cfg['timeout'])]

@@ -48,7 +48,7 @@ from launching import (
     wait_gone,
 )
 
-from quad_bringup import launch, loop, scenario
+from quad_bringup import launch, loop, outputs, scenario
 from quad_common import graph
 
 FAST = ['--no-ros', '--quiet', '--duration', '1']
@@ -300,14 +300,14 @@ def test_a_full_disk_leaves_no_truncated_output(tmp_path, monkeypatch, capsys, v
     (the launcher runs in this process so that its sink can be swapped; no LD_PRELOAD, no
     tiny file system needed).  One line, exit 2, no output that looks like a result, no
     temporary file left."""
-    real = launch._sink
+    real = outputs._sink
 
     def full(fd, path):
         if path.name.startswith(f'.{victim}.'):
             os.close(fd)
             return open('/dev/full', 'wb')
         return real(fd, path)
-    monkeypatch.setattr(launch, '_sink', full)
+    monkeypatch.setattr(outputs, '_sink', full)
     out = tmp_path / 'run'
     code = launch.main([*FAST, '--out', str(out)])
     err = capsys.readouterr().err

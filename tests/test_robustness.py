@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quad_bringup import launch, loop, scenario
+from quad_bringup import launch, loop, modes, scenario
 from quad_ros import dds_profile
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -703,7 +703,7 @@ def test_launcher_children_get_localhost_discovery_and_the_domain(tmp_path, monk
             captured['env'] = dict(self.env)
             raise Captured
 
-    monkeypatch.setattr(launch, 'ProcessGroup', Group)
+    monkeypatch.setattr(modes, 'ProcessGroup', Group)   # where run_processes takes it
     monkeypatch.delenv('ROS_AUTOMATIC_DISCOVERY_RANGE', raising=False)
     monkeypatch.delenv('ROS_DOMAIN_ID', raising=False)
     # launch.main selects the DDS profile in os.environ: setenv records both variables, so

@@ -14,7 +14,6 @@ from typing import Any, Callable, Sequence
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from std_msgs.msg import Int64, String
 
 from quad_common import graph, topics
 from quad_common.layouts import MessageError
@@ -22,11 +21,10 @@ from quad_common.records import RecordBuilder, RunRecord
 from quad_common.steps import Completeness, StepSequence, completeness, waited
 from quad_ros import codecs
 from quad_ros.lockstep import message_class
-from quad_ros.qos import ACK_EVERY, announcement_qos
-from quad_ros.sinks import LateSubscriptions
+from quad_ros.sinks import AcknowledgingSink, LateSubscriptions
 
 
-class Collector(Node):
+class Collector(AcknowledgingSink):
     """Collects every step topic into a record; ``complete`` once all reach ``last_step``.
 
     An optional topic (``graph.optional_topics``, e.g. the observers' states, which a user's
@@ -48,29 +46,19 @@ class Collector(Node):
         self._subs = LateSubscriptions(
             self, {t.name: (message_class(t.type), self._callback(t)) for t in wanted})
         self._required = [t.name for t in wanted if t in graph.required_topics()]
-        self.ready = False
-        self.acknowledged = -1
-        self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
-                                                announcement_qos())
-        self._progress_pub = self.create_publisher(Int64, topics.RECORD_PROGRESS.name,
-                                                   announcement_qos())
-        self._progress_pub.publish(Int64(data=-1))
+        self.start_acknowledging()
         self._ready_timer = self.create_timer(0.02, self._check_ready,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _check_ready(self) -> None:
         if all(self._subs.publisher_count(name) >= 1 for name in self._required):
-            self.ready = True
-            self._ready_pub.publish(String(data=graph.RECORDER.name))
+            self.announce_ready(graph.RECORDER.name)
             self.destroy_timer(self._ready_timer)
 
     def _advanced(self) -> None:
         # as the recorder: a step never sent (a gap) does not hold the plant back
-        done = min(s.newest for s in waited(self.sequences, self._optional))
-        if done >= self.acknowledged + ACK_EVERY or (done >= self.last_step
-                                                      and done > self.acknowledged):
-            self.acknowledged = done
-            self._progress_pub.publish(Int64(data=done))
+        self.acknowledge(min(s.newest for s in waited(self.sequences, self._optional)),
+                         self.last_step)
 
     def _callback(self, topic: topics.Topic) -> Callable[[bytes], None]:
         add = self.builder.step_appender(topic.key)

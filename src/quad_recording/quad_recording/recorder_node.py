@@ -42,7 +42,6 @@ construct :class:`RecorderNode` next to other nodes in one process (kwargs go to
 from __future__ import annotations
 
 import json
-import signal
 import sys
 import time
 from typing import Any, Callable
@@ -50,24 +49,19 @@ from typing import Any, Callable
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
-from rclpy.signals import SignalHandlerOptions
-from std_msgs.msg import Int64, String
 
 from quad_common import exit_codes, graph, topics
 from quad_common.layouts import MessageError
 from quad_common.steps import StepSequence, waited
 from quad_ros.cdr import stamp_reader
 from quad_ros.codecs import step_ns, step_of_time
-from quad_ros.dds_profile import apply_localhost_profile
 from quad_ros.lockstep import message_class
-from quad_ros.node_main import StopFlag, make_executor, node_usage, parent_gone, wants_help
-from quad_ros.qos import ACK_EVERY, announcement_qos
+from quad_ros.node_main import run_node
+from quad_ros.qos import ACK_EVERY
 from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
 from quad_ros.sim_clock import guard_sim_time
-from quad_ros.sinks import Rejections, sink_qos
+from quad_ros.sinks import AcknowledgingSink, Rejections, sink_qos
 
 from .bag_writer import (
     PARAMETERS_KEY,
@@ -90,7 +84,7 @@ def default_bag_path() -> str:
     return time.strftime('quad_bag_%Y_%m_%d-%H_%M_%S')
 
 
-class RecorderNode(Node):
+class RecorderNode(AcknowledgingSink):
     """Records the graph's topics to a bag; ``close()`` (or ``destroy_node``) finishes it."""
 
     def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
@@ -156,13 +150,7 @@ class RecorderNode(Node):
         self._live: set[str] = set()
 
         self._subs: dict[str, Any] = {}
-        self.ready = False
-        self.acknowledged = -1
-        self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
-                                                announcement_qos())
-        self._progress_pub = self.create_publisher(Int64, topics.RECORD_PROGRESS.name,
-                                                   announcement_qos())
-        self._progress_pub.publish(Int64(data=-1))
+        self.start_acknowledging()
         self._check_period = CHECK_PERIOD
         self._check_timer = self.create_timer(CHECK_PERIOD, self._check,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -213,8 +201,7 @@ class RecorderNode(Node):
                             f'{", ".join(missing)}')
             self.get_logger().error(self.failure)
         if matched and not self.ready:
-            self.ready = True
-            self._ready_pub.publish(String(data=self.get_name()))
+            self.announce_ready(self.get_name())
             self.get_logger().info('every topic of the lockstep is matched: ready')
         if self.ready and len(self._subs) == len(self._names) and self._check_period < 1.0:
             # every topic subscribed: only late publishers are left to discover, rarely
@@ -351,12 +338,7 @@ class RecorderNode(Node):
     def _advanced(self) -> None:
         # every topic has delivered up to ``done`` (in order, one publisher each): the plant
         # may run MAX_LEAD steps beyond it; a step never sent (a gap) does not hold it back
-        done = min(s.newest for s in self._waited())
-        last = self._last_step
-        if done >= self.acknowledged + ACK_EVERY or (last is not None and done >= last
-                                                      and done > self.acknowledged):
-            self.acknowledged = done
-            self._progress_pub.publish(Int64(data=done))
+        self.acknowledge(min(s.newest for s in self._waited()), self._last_step)
 
     def _waited(self) -> list[StepSequence]:
         return waited(self.sequences, self._optional, self._live.__contains__)
@@ -441,20 +423,6 @@ class RecorderNode(Node):
         super().destroy_node()
 
 
-def spin_until_stopped(executor: Any, stop: StopFlag, done: Callable[[], bool] = lambda: False,
-                       context: Any = None, period: float = 0.1) -> None:
-    """Spin until ``stop`` is set, the context shuts down, ``done()`` (e.g. the recorder's
-    ``finished``) or the launcher is gone; at most ``period`` s of latency."""
-    last_parent_check = 0.0
-    while not stop and not done() and rclpy.ok(context=context):
-        executor.spin_once(timeout_sec=period)
-        now = time.monotonic()
-        if now - last_parent_check > 0.5:
-            last_parent_check = now
-            if parent_gone():
-                return
-
-
 def drain(executor: Any, node: RecorderNode, max_seconds: float = 2.0,
           quiet_calls: int = 20) -> None:
     """Handle what the middleware already delivered: spin without blocking until
@@ -468,57 +436,32 @@ def drain(executor: Any, node: RecorderNode, max_seconds: float = 2.0,
         last = now
 
 
+def _settle(executor: Any, node: RecorderNode) -> None:
+    """After the spin: write what the middleware already delivered (:func:`drain`), unless the
+    bag refused a write; a failed recorder closes its bag now, so that its line says what the
+    bag holds."""
+    if not node.write_failed:
+        drain(executor, node)
+    if node.failure is not None:
+        node.close()
+        node.failure = node.failure_line()
+
+
 def main(args: list[str] | None = None) -> int:
-    """Run the recorder until a stop signal (SIGINT, SIGTERM, SIGHUP), ROS shutdown, the
-    launcher's death or ``stop_after``; exit 0 in all these cases, the bag always closed.
+    """Run the recorder (``quad_ros.node_main.run_node``) until a stop signal (SIGINT,
+    SIGTERM, SIGHUP), ROS shutdown, the launcher's death or ``stop_after``; exit 0 in all these
+    cases, the bag always closed.
 
     Signals set a flag that the spin loop checks, so a signal never interrupts a write half
     way; then the messages already delivered are written (:func:`drain`), the subscriptions
     are destroyed and the bag is closed (custom data, MCAP summary, metadata.yaml).  Exit code
-    2 for invalid parameters or arguments.  ``--help`` prints the usage and exits 0 without
+    2 for invalid parameters or arguments and for a bag file that cannot be written (a full
+    disk), 1 for the start-up timeout.  ``--help`` prints the usage and exits 0 without
     creating a bag.
     """
-    if wants_help(args):
-        print(node_usage(NODE_NAME))
-        return exit_codes.OK
-    stop = StopFlag()
-    previous = stop.install()
-    code = exit_codes.OK
-    node = None
-    try:
-        try:
-            apply_localhost_profile()  # the graph's DDS profile, before rclpy.init
-            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        except Exception as err:  # unparsable --ros-args: one line, no traceback
-            print(f'recorder: error: {" ".join(str(err).split())}', file=sys.stderr)
-            return exit_codes.BAD_INPUT
-        try:
-            node = RecorderNode()
-            executor = make_executor()
-            executor.add_node(node)
-            spin_until_stopped(executor, stop,
-                               lambda: node.finished or node.failure is not None)
-            if not node.write_failed:
-                drain(executor, node)
-            if node.failure is not None:
-                node.close()     # first: the line says what the bag holds
-                try:
-                    print(f'{NODE_NAME}: {node.failure_line()}', file=sys.stderr)
-                except OSError:  # stderr may be a log file on the full disk
-                    pass
-                code = node.failure_code
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        except SystemExit as exc:  # parameter errors, already logged
-            code = exc.code if isinstance(exc.code, int) else exit_codes.BAD_INPUT
-        finally:
-            if node is not None:
-                node.destroy_node()  # closes the bag
-            rclpy.try_shutdown()
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
-    return code
+    return run_node(RecorderNode, NODE_NAME, args,
+                    ended=lambda node: node.finished or node.failure is not None,
+                    settle=_settle)
 
 
 if __name__ == '__main__':

@@ -148,8 +148,14 @@ def spin_while(executor: Any, busy: Callable[[], bool], stop: StopFlag, context:
                 return
 
 
-def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = None) -> int:
-    """Construct the node with ``factory`` and spin it until its run ends or a stop signal."""
+def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = None, *,
+             ended: Callable[[Any], bool] | None = None,
+             settle: Callable[[Any, Any], None] | None = None) -> int:
+    """Construct the node with ``factory`` and spin it until its run ends or a stop signal.
+
+    ``ended(node)``: when the spin stops (default ``node.finished``); ``settle(executor,
+    node)``: called once the spin stopped, also after a stop signal, before the node's
+    failure line (the recorder writes what was delivered and closes its bag there)."""
     if wants_help(args):
         print(node_usage(name))
         return exit_codes.OK
@@ -169,11 +175,17 @@ def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = Non
         try:
             node = factory()
             executor.add_node(node)
-            spin_while(executor, lambda: not node.finished, stop)
+            until = ended or (lambda n: n.finished)
+            spin_while(executor, lambda: not until(node), stop)
+            if settle is not None:
+                settle(executor, node)
             if stop:
                 return exit_codes.OK
             if node.failure is not None:
-                print(f'{name}: {node.failure}', file=sys.stderr)
+                try:
+                    print(f'{name}: {node.failure}', file=sys.stderr)
+                except OSError:  # stderr may be a log file on a full disk
+                    pass
                 code = node.failure_code
             wait_for_acks(node)
             if code == exit_codes.OK and node.params.get('keep_alive'):

@@ -17,7 +17,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
-from .qos import subscription_qos
+from .qos import ACK_EVERY, announcement_qos, subscription_qos
 
 #: Seconds between two looks for the publishers of the topics not subscribed yet.
 LOOK_PERIOD = 0.02
@@ -76,6 +76,45 @@ class LateSubscriptions:
             self._timer = None
 
 
+class AcknowledgingSink(Node):
+    """The sink that takes the recorder's part in the lockstep (the recorder, or without one the
+    launcher's collector): it says its name on ``graph_ready`` once matched (the plant opens
+    step 0 after that) and acknowledges on ``record_progress`` the step every topic it waits
+    for has delivered, every ``ACK_EVERY`` steps and at the run's last step, so the plant never
+    runs more than ``MAX_LEAD`` steps ahead of it.  Call :meth:`start_acknowledging` once."""
+
+    ready: bool = False
+    acknowledged: int = -1
+
+    def start_acknowledging(self) -> None:
+        """Create the announcement publishers and say -1 (nothing delivered yet)."""
+        from std_msgs.msg import Int64, String
+
+        from quad_common import topics
+        self._int64 = Int64
+        self._string = String
+        self.ready = False
+        self.acknowledged = -1
+        self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
+                                                announcement_qos())
+        self._progress_pub = self.create_publisher(Int64, topics.RECORD_PROGRESS.name,
+                                                   announcement_qos())
+        self._progress_pub.publish(Int64(data=-1))
+
+    def announce_ready(self, name: str) -> None:
+        """Say ``name`` (the recorder's node name) on ``graph_ready``."""
+        self.ready = True
+        self._ready_pub.publish(self._string(data=name))
+
+    def acknowledge(self, done: int, last: int | None) -> None:
+        """Every waited topic has delivered up to step ``done`` (a step never sent, a gap,
+        does not hold it back); ``last``: the run's last step, when known."""
+        if done >= self.acknowledged + ACK_EVERY or (last is not None and done >= last
+                                                      and done > self.acknowledged):
+            self.acknowledged = done
+            self._progress_pub.publish(self._int64(data=done))
+
+
 class Rejections:
     """Logs what a sink's step sequences reject (``StepSequence.skipped``: stale, duplicate,
     conflict, out_of_range, malformed), as the lockstep nodes log their rejections: the first
@@ -103,4 +142,4 @@ class Rejections:
                 self.node.get_logger().warning(line, throttle_duration_sec=self.THROTTLE)
 
 
-__all__ = ['LOOK_PERIOD', 'LateSubscriptions', 'Rejections', 'sink_qos']
+__all__ = ['AcknowledgingSink', 'LOOK_PERIOD', 'LateSubscriptions', 'Rejections', 'sink_qos']

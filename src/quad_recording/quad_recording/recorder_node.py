@@ -42,7 +42,6 @@ construct :class:`RecorderNode` next to other nodes in one process (kwargs go to
 from __future__ import annotations
 
 import json
-import signal
 import sys
 import time
 from typing import Any, Callable
@@ -50,26 +49,29 @@ from typing import Any, Callable
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
-from rclpy.signals import SignalHandlerOptions
-from std_msgs.msg import Int64, String
 
 from quad_common import exit_codes, graph, topics
 from quad_common.layouts import MessageError
 from quad_common.steps import StepSequence, waited
 from quad_ros.cdr import stamp_reader
 from quad_ros.codecs import step_ns, step_of_time
-from quad_ros.dds_profile import apply_localhost_profile
 from quad_ros.lockstep import message_class
-from quad_ros.node_main import StopFlag, make_executor, node_usage, parent_gone, wants_help
-from quad_ros.qos import ACK_EVERY, announcement_qos
+from quad_ros.node_main import run_node
+from quad_ros.qos import ACK_EVERY
 from quad_ros.ros_params import InvalidParametersExit, declare_and_validate
 from quad_ros.sim_clock import guard_sim_time
-from quad_ros.sinks import sink_qos
+from quad_ros.sinks import AcknowledgingSink, Rejections, sink_qos
 
-from .bag_writer import PARAMETERS_KEY, RECORDER_KEY, RUN_KEY, TOPICS_KEY, BagError, BagWriter
+from .bag_writer import (
+    PARAMETERS_KEY,
+    RECORDER_KEY,
+    RUN_KEY,
+    TOPICS_KEY,
+    BagError,
+    BagWriteError,
+    BagWriter,
+)
 from .offered_qos import offered_qos
 from .tf_frames import RecorderFrames
 
@@ -82,7 +84,7 @@ def default_bag_path() -> str:
     return time.strftime('quad_bag_%Y_%m_%d-%H_%M_%S')
 
 
-class RecorderNode(Node):
+class RecorderNode(AcknowledgingSink):
     """Records the graph's topics to a bag; ``close()`` (or ``destroy_node``) finishes it."""
 
     def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
@@ -103,13 +105,16 @@ class RecorderNode(Node):
         self.dt = self.params['time_step']
         self._closed = False
         self._bad: dict[str, int] = {}
+        self._rejections = Rejections(self)
         self._errors: dict[str, int] = {}
         self._wall_first: float | None = None
         self._wall_last: float | None = None
         self._wall_start = time.time()
         self._started = time.monotonic()
-        #: why the recorder gave up (start-up timeout), printed as its one line, exit 1
+        #: why the recorder gave up, printed as its one line: the start-up timeout (exit 1),
+        #: a bag file it cannot write, e.g. on a full disk (exit 2, ``write_failed``)
         self.failure: str | None = None
+        self.failure_code = exit_codes.FAILED
         self._last_step: int | None = None
         self.sequences: dict[str, StepSequence] = {}
         self._names: dict[str, topics.Topic] = {}
@@ -130,7 +135,12 @@ class RecorderNode(Node):
         # recorder's bag keeps them)
         at_open = {custom: self.params[key] for key, custom in (
             ('metadata_json', PARAMETERS_KEY), ('run_json', RUN_KEY)) if self.params[key]}
-        self.writer.write_run_metadata({**at_open, TOPICS_KEY: names})
+        try:
+            self.writer.write_run_metadata({**at_open, TOPICS_KEY: names})
+        except BagWriteError as err:   # a full disk before the first message: exit 2
+            self.writer.close()
+            self.get_logger().fatal(str(err))
+            raise InvalidParametersExit(f'{self.get_name()}: {err}') from None
         self.set_stop_after(self.params['stop_after'])
         self.sim_clock = guard_sim_time(self, self.dt, lambda: self._last_step)
         self._required = {self.resolve_topic_name(t.name) for t in self._selected
@@ -140,13 +150,7 @@ class RecorderNode(Node):
         self._live: set[str] = set()
 
         self._subs: dict[str, Any] = {}
-        self.ready = False
-        self.acknowledged = -1
-        self._ready_pub = self.create_publisher(String, topics.GRAPH_READY.name,
-                                                announcement_qos())
-        self._progress_pub = self.create_publisher(Int64, topics.RECORD_PROGRESS.name,
-                                                   announcement_qos())
-        self._progress_pub.publish(Int64(data=-1))
+        self.start_acknowledging()
         self._check_period = CHECK_PERIOD
         self._check_timer = self.create_timer(CHECK_PERIOD, self._check,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -197,8 +201,7 @@ class RecorderNode(Node):
                             f'{", ".join(missing)}')
             self.get_logger().error(self.failure)
         if matched and not self.ready:
-            self.ready = True
-            self._ready_pub.publish(String(data=self.get_name()))
+            self.announce_ready(self.get_name())
             self.get_logger().info('every topic of the lockstep is matched: ready')
         if self.ready and len(self._subs) == len(self._names) and self._check_period < 1.0:
             # every topic subscribed: only late publishers are left to discover, rarely
@@ -289,6 +292,8 @@ class RecorderNode(Node):
                         if n == 0:
                             self.get_logger().warning(f'{name}: {err}; recorded, not a step')
                 taken = seq is not None and step is not None and seq.offer(step, raw)
+                if not taken and seq is not None:
+                    self._rejections.note(name, seq)
                 if is_clock and taken:      # the run's own /clock moves the timeline
                     self._sim_ns = step_ns(step, dt)
                 t_ns = self._sim_ns
@@ -306,6 +311,8 @@ class RecorderNode(Node):
                 if self._wall_first is None:
                     self._wall_first = now
                 self._wall_last = now
+            except BagWriteError as err:
+                self._write_failed(err)
             except BagError:
                 return  # closed: a late message during shutdown
             except Exception as err:  # noqa: BLE001 - nothing a message holds may stop the bag
@@ -316,15 +323,22 @@ class RecorderNode(Node):
                                             f'{type(err).__name__}: {err}')
         return callback
 
+    def _write_failed(self, err: BagWriteError) -> None:
+        """The bag's file refused a write (a full disk): stop recording, exit 2 with one line;
+        ``close`` keeps what the file holds."""
+        if self.failure is not None and self.failure_code == exit_codes.BAD_INPUT:
+            return
+        self.failure = f'{err} (recording stopped at simulated time {self._sim_ns * 1e-9:.2f} s)'
+        self.failure_code = exit_codes.BAD_INPUT
+        try:
+            self.get_logger().error(self.failure)
+        except Exception:  # noqa: BLE001 - the log may be on the full disk too
+            pass
+
     def _advanced(self) -> None:
         # every topic has delivered up to ``done`` (in order, one publisher each): the plant
         # may run MAX_LEAD steps beyond it; a step never sent (a gap) does not hold it back
-        done = min(s.newest for s in self._waited())
-        last = self._last_step
-        if done >= self.acknowledged + ACK_EVERY or (last is not None and done >= last
-                                                      and done > self.acknowledged):
-            self.acknowledged = done
-            self._progress_pub.publish(Int64(data=done))
+        self.acknowledge(min(s.newest for s in self._waited()), self._last_step)
 
     def _waited(self) -> list[StepSequence]:
         return waited(self.sequences, self._optional, self._live.__contains__)
@@ -345,6 +359,23 @@ class RecorderNode(Node):
     @property
     def closed(self) -> bool:
         return self._closed
+
+    @property
+    def write_failed(self) -> bool:
+        """The bag's file refused a write (``failure`` says which file and why)."""
+        return self.writer.error is not None and self.failure_code == exit_codes.BAD_INPUT
+
+    def failure_line(self) -> str | None:
+        """``failure``, and after ``close`` of a bag that could not be written what the bag
+        holds: closed with its summary, or its whole chunks for ``quad-analyze --recover``."""
+        if self.failure is None or not (self.write_failed and self._closed):
+            return self.failure
+        if self.writer.sound:
+            kept = 'the bag is closed with the steps written before'
+        else:
+            kept = ('the bag holds the chunks written before, without its summary: read it '
+                    'with quad-analyze --recover')
+        return f'{self.failure}; {kept}'
 
     def close(self) -> None:
         """Store the custom data and close the bag (idempotent)."""
@@ -370,6 +401,9 @@ class RecorderNode(Node):
             'bag_path': self.bag_path, 'storage': self.params['storage'],
             'message_counts': self.counts, 'unstamped_messages': dict(self._bad),
             'unrecorded_messages': dict(self._errors), 'acknowledged_step': self.acknowledged,
+            # recorded, but not taken as the run's step (stale, duplicate, conflict, ...)
+            'rejected_steps': {n: dict(q.skipped) for n, q in self.sequences.items()
+                               if q.skipped},
             'wall_start': self._wall_start, 'wall_end': wall_end,
             'wall_first_message': self._wall_first, 'wall_last_message': self._wall_last,
             'wall_time': (None if self._wall_first is None or self._wall_last is None
@@ -389,20 +423,6 @@ class RecorderNode(Node):
         super().destroy_node()
 
 
-def spin_until_stopped(executor: Any, stop: StopFlag, done: Callable[[], bool] = lambda: False,
-                       context: Any = None, period: float = 0.1) -> None:
-    """Spin until ``stop`` is set, the context shuts down, ``done()`` (e.g. the recorder's
-    ``finished``) or the launcher is gone; at most ``period`` s of latency."""
-    last_parent_check = 0.0
-    while not stop and not done() and rclpy.ok(context=context):
-        executor.spin_once(timeout_sec=period)
-        now = time.monotonic()
-        if now - last_parent_check > 0.5:
-            last_parent_check = now
-            if parent_gone():
-                return
-
-
 def drain(executor: Any, node: RecorderNode, max_seconds: float = 2.0,
           quiet_calls: int = 20) -> None:
     """Handle what the middleware already delivered: spin without blocking until
@@ -416,52 +436,32 @@ def drain(executor: Any, node: RecorderNode, max_seconds: float = 2.0,
         last = now
 
 
+def _settle(executor: Any, node: RecorderNode) -> None:
+    """After the spin: write what the middleware already delivered (:func:`drain`), unless the
+    bag refused a write; a failed recorder closes its bag now, so that its line says what the
+    bag holds."""
+    if not node.write_failed:
+        drain(executor, node)
+    if node.failure is not None:
+        node.close()
+        node.failure = node.failure_line()
+
+
 def main(args: list[str] | None = None) -> int:
-    """Run the recorder until a stop signal (SIGINT, SIGTERM, SIGHUP), ROS shutdown, the
-    launcher's death or ``stop_after``; exit 0 in all these cases, the bag always closed.
+    """Run the recorder (``quad_ros.node_main.run_node``) until a stop signal (SIGINT,
+    SIGTERM, SIGHUP), ROS shutdown, the launcher's death or ``stop_after``; exit 0 in all these
+    cases, the bag always closed.
 
     Signals set a flag that the spin loop checks, so a signal never interrupts a write half
     way; then the messages already delivered are written (:func:`drain`), the subscriptions
     are destroyed and the bag is closed (custom data, MCAP summary, metadata.yaml).  Exit code
-    2 for invalid parameters or arguments.  ``--help`` prints the usage and exits 0 without
+    2 for invalid parameters or arguments and for a bag file that cannot be written (a full
+    disk), 1 for the start-up timeout.  ``--help`` prints the usage and exits 0 without
     creating a bag.
     """
-    if wants_help(args):
-        print(node_usage(NODE_NAME))
-        return exit_codes.OK
-    stop = StopFlag()
-    previous = stop.install()
-    code = exit_codes.OK
-    node = None
-    try:
-        try:
-            apply_localhost_profile()  # the graph's DDS profile, before rclpy.init
-            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        except Exception as err:  # unparsable --ros-args: one line, no traceback
-            print(f'recorder: error: {" ".join(str(err).split())}', file=sys.stderr)
-            return exit_codes.BAD_INPUT
-        try:
-            node = RecorderNode()
-            executor = make_executor()
-            executor.add_node(node)
-            spin_until_stopped(executor, stop,
-                               lambda: node.finished or node.failure is not None)
-            drain(executor, node)
-            if node.failure is not None:
-                print(f'{NODE_NAME}: {node.failure}', file=sys.stderr)
-                code = exit_codes.FAILED
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        except SystemExit as exc:  # parameter errors, already logged
-            code = exc.code if isinstance(exc.code, int) else exit_codes.BAD_INPUT
-        finally:
-            if node is not None:
-                node.destroy_node()  # closes the bag
-            rclpy.try_shutdown()
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
-    return code
+    return run_node(RecorderNode, NODE_NAME, args,
+                    ended=lambda node: node.finished or node.failure is not None,
+                    settle=_settle)
 
 
 if __name__ == '__main__':

@@ -1,0 +1,245 @@
+"""The batched closed loop: B cases of ``quad_bringup.loop.run`` at once.
+
+Step ``k`` runs what the scalar loop runs, in ``graph.STEP_ORDER`` (wind, reference,
+position controller, attitude controller, plant), each core over the whole batch: the
+plant's lead (ground truth, the sensor's odometry, each viewed once as a ``Measurement``),
+then the cores, then the rows of every step topic are kept (``record=True``: per-case
+``RunRecord`` s equal to the scalar loop's) and the streaming metrics updated.  A case whose
+plant fails at step ``k`` keeps its rows up to ``k`` (as the scalar loop breaks there) and is
+parked: its plant is reset to the initial state and its later rows are ignored.
+
+``run(cases)`` takes one scenario parameter mapping per case (what ``loop.run`` takes),
+groups the cases into batches of one structure (``group_key``: the laws, the sensor and wind
+models, the plant's optional terms, the step count; numbers may differ freely) and returns a
+``CaseResult`` per case, in order.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from quad_common import graph, topics
+from quad_common.records import RunRecord
+from quad_common.samples import AttitudeSetpoint
+from quad_control.reference_core import ReferenceCore
+from quad_sim.plant import step_count
+
+from . import adapter
+from .measurement import measure
+from .metrics import StreamingMetrics
+from .observers import BatchAttitudeCore, BatchPositionCore
+from .plant import BatchPlant, PlantStructure, plant_configs
+from .sensors import batch_sensor
+from .unique import Broadcast
+from .wind import batch_wind, window_steps
+
+Array = np.ndarray
+Params = Mapping[str, Mapping[str, Any]]
+
+#: Record columns per step topic, in the scalar loop's order.
+TOPIC_FIELDS = {t.key: t.fields for t in topics.STEP_TOPICS}
+_EXPECTED_ORDER = ('wind', 'reference', 'position_controller', 'attitude_controller', 'plant')
+if tuple(s.name for s in graph.STEP_ORDER) != _EXPECTED_ORDER:   # pragma: no cover
+    raise ImportError(f'graph.STEP_ORDER is {[s.name for s in graph.STEP_ORDER]}, the batched '
+                      f'loop runs {_EXPECTED_ORDER}: update quad_batch.engine')
+
+
+@dataclass
+class CaseResult:
+    """One case of a batch: how it ended, its metrics and (``record=True``) its record."""
+
+    #: the plant's failure (the scalar loop's ``meta['run']['failure']``), or None
+    failure: str | None
+    #: an exception the scalar loop would have raised (the case is an 'error'), or None
+    error: str | None
+    #: integration steps N of the run
+    steps: int
+    #: rows per step topic (N + 1, or up to the failure step)
+    rows: int
+    metrics: dict[str, Any] = field(default_factory=dict)
+    record: RunRecord | None = None
+    #: the batch's wall time divided by its size
+    wall_time: float = 0.0
+
+
+def _laws() -> tuple[dict[str, Any], dict[str, Any]]:
+    from .laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
+    return BATCHED_POSITION_LAWS, BATCHED_ATTITUDE_LAWS
+
+
+def group_key(params: Params) -> tuple:
+    """What must be equal across the cases of one batch."""
+    plant = params['plant']
+    n = step_count(plant['duration'], plant['time_step'])
+    sensor = plant['sensor_model']
+    sensor_key: tuple = (sensor,)
+    if sensor == 'noisy':
+        sensor_key += (int(plant['sensor_latency_steps']), plant['sensor_latency_scope'])
+    wind = params['wind']
+    wind_key: tuple = (wind['wind_model'],)
+    if wind['wind_model'].startswith('dryden'):
+        wind_key += (window_steps(wind, n),)
+    structure = PlantStructure.of(plant_configs([plant])[0])
+    return (n, plant['time_step'], structure, sensor_key, wind_key,
+            params['position_controller']['position_controller'],
+            params['attitude_controller']['attitude_controller'],
+            params['wind']['time_step'], params['reference']['time_step'])
+
+
+def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[int]]:
+    """Case indices grouped by ``group_key`` (first-seen order), split to ``batch_size``."""
+    by: dict[tuple, list[int]] = {}
+    for i, p in enumerate(cases):
+        by.setdefault(group_key(p), []).append(i)
+    out = []
+    for idx in by.values():
+        size = batch_size or len(idx)
+        out.extend(idx[a:a + size] for a in range(0, len(idx), size))
+    return out
+
+
+def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None,
+        metrics_params: Sequence[Mapping[str, Any]] | None = None) -> list[CaseResult]:
+    """Fly every case; results in the order of ``cases``."""
+    results: list[CaseResult | None] = [None] * len(cases)
+    for idx in groups(cases, batch_size):
+        sub = [cases[i] for i in idx]
+        for i, r in zip(idx, run_batch(sub, record=record)):
+            results[i] = r
+    return [r for r in results if r is not None]
+
+
+class _Lead:
+    """The plant's lead outputs of a step: ground truth and odometry rows and their views."""
+
+    def __init__(self, plant: BatchPlant, sensor: Any) -> None:
+        self.plant, self.sensor = plant, sensor
+        self.truth = np.empty((13, plant.n))
+
+    def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:
+        truth = self.plant.odometry(np.empty((13, self.plant.n)))
+        odom = self.sensor.measure(k, truth)
+        mt, bad_t = measure(truth)
+        if odom is truth:
+            return truth, odom, mt, mt, bad_t
+        mo, bad_o = measure(odom)
+        return truth, odom, mt, mo, bad_t | bad_o
+
+
+def _reference(params: Sequence[Mapping[str, Any]]) -> tuple[Broadcast, float]:
+    return Broadcast(params, ReferenceCore, ignore=()), params[0]['time_step']
+
+
+def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResult]:
+    """Fly one batch (every case of one ``group_key``)."""
+    n_cases = len(cases)
+    plant_p = [c['plant'] for c in cases]
+    wind_p = [c['wind'] for c in cases]
+    ref_p = [c['reference'] for c in cases]
+    pos_p = [c['position_controller'] for c in cases]
+    att_p = [c['attitude_controller'] for c in cases]
+    dt = plant_p[0]['time_step']
+    n = step_count(plant_p[0]['duration'], dt)
+    plant = BatchPlant(plant_configs(plant_p))
+    sensor = batch_sensor(plant_p) or adapter.ScalarSensor(plant_p)
+    wind = batch_wind(wind_p, n) or adapter.ScalarWind(wind_p)
+    refs, ref_dt = _reference(ref_p)
+    pos_laws, att_laws = _laws()
+    pos_name = pos_p[0]['position_controller']
+    att_name = att_p[0]['attitude_controller']
+    pos_cls, att_cls = pos_laws.get(pos_name), att_laws.get(att_name)
+    pos_law = pos_cls(pos_p) if pos_cls is not None else adapter.ScalarPositionLaw(pos_name, pos_p)
+    att_law = att_cls(att_p) if att_cls is not None else adapter.ScalarAttitudeLaw(att_name, att_p)
+    position = BatchPositionCore(pos_p, pos_law)
+    attitude = BatchAttitudeCore(att_p, att_law)
+    lead = _Lead(plant, sensor)
+    scalar_parts = [x for x in (sensor, wind, pos_law, att_law) if isinstance(x, adapter._PerCase)]
+
+    active = np.ones(n_cases, dtype=bool)
+    rows = np.full(n_cases, n + 1, dtype=np.int64)
+    failure: list[str | None] = [None] * n_cases
+    error: list[str | None] = [None] * n_cases
+    for part in scalar_parts:
+        for i, msg in part.errors.items():
+            error[i] = msg
+            active[i] = False
+            rows[i] = 0
+    hist = ({key: np.zeros((n + 1, len(f), n_cases)) for key, f in TOPIC_FIELDS.items()}
+            if record else None)
+    stream = StreamingMetrics([{**c['plant'], **c['wind']} for c in cases], n, dt)
+    wrench = np.empty((6, n_cases))
+    rotors = np.empty((5, n_cases))
+    start = time.perf_counter()
+    with np.errstate(all='ignore'):
+        for k in range(n + 1):
+            if not active.any():
+                break
+            for part in scalar_parts:
+                part.active = active
+            truth, odom, mt, mo, bad = lead(k)
+            bad &= active
+            if bad.any():
+                for i in np.flatnonzero(bad):
+                    error[i] = ('MessageError: odometry is non-finite, not unit or its rates '
+                                f'overflow at step {k}')
+                    rows[i] = k
+                    active[i] = False
+            wind_row = wind.step(k, mt.position, mt.velocity)
+            t = k * ref_dt
+            ref_row = refs.rows(lambda core: core.step(k, {})['reference'])
+            from quad_common.samples import ReferenceSample
+            ref = ReferenceSample(*ref_row)
+            setpoint, pos_obs = position.step(mo, ref)
+            command, att_obs = attitude.step(mo, AttitudeSetpoint(*setpoint))
+            control = command.control
+            zeros = np.zeros(n_cases)
+            control_row = (zeros, zeros, control[0], control[1], control[2], control[3])
+            plant.step(control, np.array(wind_row[:3]), wrench, rotors, integrate=k < n)
+            for part in scalar_parts:
+                for i, msg in part.errors.items():
+                    if active[i]:
+                        error[i] = msg
+                        rows[i] = k
+                        active[i] = False
+            values = {'ground_truth': truth, 'odometry': odom, 'wind_wrench': wrench,
+                      'rotor_speeds': rotors, 'wind_velocity': wind_row, 'reference': ref_row,
+                      'attitude_setpoint': setpoint, 'position_observer': pos_obs,
+                      'control': control_row, 'attitude_observer': att_obs}
+            if hist is not None:
+                for key, h in hist.items():
+                    h[k] = values[key]
+            stream.step(k, values, active)
+            del t
+            if k < n:
+                failed, reasons = plant.check()
+                failed &= active
+                for i in np.flatnonzero(failed):
+                    failure[i] = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * dt:.2f} s): '
+                                  f'{reasons[i]}')
+                    rows[i] = k + 1
+                    active[i] = False
+                    plant.reset_case(i)
+    wall = time.perf_counter() - start
+    per_case = wall / n_cases
+    out = []
+    metrics = stream.finish(rows, per_case)
+    for i in range(n_cases):
+        rec = None
+        if hist is not None and error[i] is None:
+            rec = RunRecord(meta={'run': {'wall_time': per_case, 'failure': failure[i],
+                                          'steps': n}})
+            stamps = np.arange(int(rows[i]), dtype=float) * float(dt)
+            stamps.flags.writeable = False
+            for key, h in hist.items():
+                rec.stamps[key] = stamps
+                rec.data[key] = np.ascontiguousarray(h[:rows[i], :, i])
+        out.append(CaseResult(failure[i], error[i], n, int(rows[i]), metrics[i], rec, per_case))
+    return out
+
+
+def scenario_cases(params: Iterable[Params]) -> list[Params]:
+    """The cases as a list (a convenience for callers holding a generator)."""
+    return list(params)

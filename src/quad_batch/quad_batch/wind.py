@@ -1,0 +1,195 @@
+"""The wind models of ``quad_wind`` for B cases at once.
+
+``BatchDryden`` is ``quad_wind.dryden.DrydenWind`` over the batch (both forms): each case
+keeps its own ``default_rng(seed)`` and reads its unit normals in the scalar order (u, v, w
+or u, v1, v2, w1, w2 per active step); they are drawn per case in blocks of ``BLOCK`` active
+steps, which gives the same numbers as the scalar generator's 1024-step blocks
+(``standard_normal`` consumes the bit generator the same way whatever the block size;
+``test_streams`` checks it).  The wind window is the batch's (``window_steps``), so every
+case is active at the same steps.  ``StateFreeWind`` covers the models that do not read the
+state (the gust, and the mean wind it reduces to): one scalar model per distinct parameter
+set, broadcast to its cases.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from quad_wind.dryden import _C, _H_MAX_FT, _H_MIN_FT, _SQRT3, FEET, DrydenConfig
+from quad_wind.models import WIND_MODELS
+
+from .unique import Broadcast
+
+Array = np.ndarray
+
+#: Active steps of unit normals drawn per case at once.
+BLOCK = 256
+
+
+def window_steps(params: Mapping[str, Any], last_step: int) -> tuple[int, ...]:
+    """The steps at which the scalar Dryden model is active (``DrydenWind.step``'s test)."""
+    dt = params['time_step']
+    t_on = params['wind_start'] - 1e-9
+    t_off = params['wind_end'] - 1e-9
+    return tuple(k for k in range(last_step + 1) if not (k * dt < t_on or k * dt >= t_off))
+
+
+def _sinh_minus_x(x: Array) -> Array:
+    """``quad_wind.dryden._sinh_minus_x`` element by element (each element's own series)."""
+    x2 = x * x
+    term = x * x2 / 6.0
+    total = term.copy()
+    running = (term > 1e-17 * total) & (x < 0.5)
+    n = 3
+    while running.any():
+        term = np.where(running, term * (x2 / ((n + 1) * (n + 2))), term)
+        total = np.where(running, total + term, total)
+        n += 2
+        running &= term > 1e-17 * total
+    with np.errstate(over='ignore', invalid='ignore'):
+        big = np.sinh(x) - x
+    return np.where(x >= 0.5, big, total)
+
+
+def _first_order(sigma: Array, time_constant: Array, dt: float) -> tuple[Array, Array]:
+    a = dt / time_constant
+    return np.exp(-a), sigma * np.sqrt(-np.expm1(-2.0 * a))
+
+
+def _second_order(sigma: Array, tau: Array, dt: float) -> tuple[Array, ...]:
+    th = dt / tau
+    e1 = np.exp(-th)
+    e2 = e1 * e1
+    f11, f12, f21, f22 = e1 * (1.0 - th), e1 * th, -e1 * th, e1 * (1.0 + th)
+    one_m_e2 = -np.expm1(-2.0 * th)
+    q11 = one_m_e2 + e2 * th * (1.0 - _C * th)
+    q12 = 0.5 * one_m_e2 + e2 * th * ((1.0 - _C) - _C * th)
+    sm = _sinh_minus_x(th)
+    det = _C * _C * e2 * sm * (sm + 2.0 * th)
+    l11 = np.sqrt(q11)
+    return (f11, f12, f21, f22, sigma * l11, sigma * q12 / l11, sigma * np.sqrt(det / q11))
+
+
+class BatchDryden:
+    """Dryden turbulence of one form for B cases; ``step(k, position, velocity)``."""
+
+    def __init__(self, params: Sequence[Mapping[str, Any]], form: str,
+                 active: Sequence[int]) -> None:
+        configs = [DrydenConfig.from_params(p, form) for p in params]
+        self.n = len(configs)
+        self.mil = form == 'mil'
+        self.per_step = 5 if self.mil else 3
+        self.dt = configs[0].time_step
+        self.w20 = np.array([c.w20 for c in configs])
+        self.vmin = np.array([c.min_airspeed for c in configs])
+        self.mean = np.array([c.mean_wind for c in configs], dtype=float).T.copy()
+        cs = []
+        for c in configs:
+            mx, my, _ = c.mean_wind
+            horizontal = math.hypot(mx, my)
+            cs.append((mx / horizontal, my / horizontal) if horizontal > 1e-9 else (1.0, 0.0))
+        self.c = np.array([a for a, _ in cs])
+        self.s = np.array([b for _, b in cs])
+        self.active = frozenset(active)
+        self.rngs = [np.random.default_rng(c.seed) for c in configs]
+        self.y = np.zeros((5, self.n))        # yu, yv, yw, xv, xw
+        self.zero = True
+        self.buffer = np.empty((BLOCK, self.per_step, self.n))
+        self.row = BLOCK
+        self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
+
+    def _normals(self) -> Array:
+        """The (per_step, B) unit normals of the next active step of every case."""
+        if self.row >= BLOCK:
+            per = self.per_step
+            buf = self.buffer
+            for i, rng in enumerate(self.rngs):
+                buf[:, :, i] = rng.standard_normal(BLOCK * per).reshape(BLOCK, per)
+            self.row = 0
+        r = self.buffer[self.row]
+        self.row += 1
+        return r
+
+    def _coefficients(self, h: Array, v: Array) -> tuple[Array, ...]:
+        d = 0.177 + 0.000823 * h
+        lu = h / d ** 1.2
+        sw = 0.1 * self.w20
+        lv, lw, suv = 0.5 * lu, 0.5 * h, sw / d ** 0.4
+        lu, lv, lw = lu * FEET, lv * FEET, lw * FEET
+        dt = self.dt
+        pu, qu = _first_order(suv, lu / v, dt)
+        if self.mil:
+            return (pu, qu, *_second_order(suv, 2.0 * lv / v, dt),
+                    *_second_order(sw, 2.0 * lw / v, dt))
+        k = 2.0 / (_SQRT3 * v)
+        return (pu, qu, *_first_order(suv, k * lv, dt), *_first_order(sw, k * lw, dt))
+
+    def step(self, k: int, position: Sequence[Array], velocity: Sequence[Array]
+             ) -> tuple[Array, ...]:
+        """Wind of step ``k``: (vx, vy, vz, u, v, w) rows (``WindSample`` order)."""
+        if k not in self.active:
+            if not self.zero:
+                self.y[:] = 0.0
+                self.zero = True
+            z0 = np.zeros(self.n)
+            return (*self.mean_out, z0, z0, z0)
+        self.zero = False
+        h = position[2] / FEET
+        h = np.where(h < _H_MIN_FT, _H_MIN_FT, np.where(h > _H_MAX_FT, _H_MAX_FT, h))
+        mean = self.mean
+        ax = velocity[0] - mean[0]
+        ay = velocity[1] - mean[1]
+        az = velocity[2] - mean[2]
+        v = np.sqrt(ax * ax + ay * ay + az * az)
+        v = np.where(v < self.vmin, self.vmin, v)
+        coef = self._coefficients(h, v)
+        r = self._normals()
+        y = self.y
+        yu, yv, yw = y[0].copy(), y[1].copy(), y[2].copy()
+        if self.mil:
+            pu, qu, a11, a12, a21, a22, b11, b21, b22, \
+                c11, c12, c21, c22, d11, d21, d22 = coef
+            xv, xw = y[3].copy(), y[4].copy()
+            r1, r2, r3, r4 = r[1], r[2], r[3], r[4]
+            y[0] = pu * yu + qu * r[0]
+            y[1] = a11 * yv + a12 * xv + b11 * r1
+            y[3] = a21 * yv + a22 * xv + b21 * r1 + b22 * r2
+            y[2] = c11 * yw + c12 * xw + d11 * r3
+            y[4] = c21 * yw + c22 * xw + d21 * r3 + d22 * r4
+        else:
+            pu, qu, pv, qv, pw, qw = coef
+            y[0] = pu * yu + qu * r[0]
+            y[1] = pv * yv + qv * r[1]
+            y[2] = pw * yw + qw * r[2]
+        c, s = self.c, self.s
+        return (mean[0] + c * yu - s * yv, mean[1] + s * yu + c * yv, mean[2] + yw, yu, yv, yw)
+
+
+class StateFreeWind:
+    """A wind model that ignores the vehicle state (``gust``): one scalar model per distinct
+    parameter set, its sample broadcast to the cases that share it."""
+
+    def __init__(self, params: Sequence[Mapping[str, Any]], name: str) -> None:
+        self.groups = Broadcast(params, lambda p: WIND_MODELS.create(name, p))
+        self.dt = params[0]['time_step']
+
+    def step(self, k: int, position: Sequence[Array], velocity: Sequence[Array]
+             ) -> tuple[Array, ...]:
+        t = k * self.dt
+        return self.groups.rows(lambda m: m.step(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+
+
+#: Wind models known not to read the vehicle state.
+STATE_FREE = ('gust',)
+
+
+def batch_wind(params: Sequence[Mapping[str, Any]], last_step: int) -> Any:
+    """The batched wind model of the cases (one ``wind_model`` for the whole batch)."""
+    name = params[0]['wind_model']
+    if name in ('dryden_paper', 'dryden_mil'):
+        return BatchDryden(params, name.split('_')[1], window_steps(params[0], last_step))
+    if name in STATE_FREE:
+        return StateFreeWind(params, name)
+    return None      # no batched form: the engine runs the scalar model per case

@@ -101,15 +101,41 @@ def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[
     return out
 
 
-def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None,
-        metrics_params: Sequence[Mapping[str, Any]] | None = None) -> list[CaseResult]:
-    """Fly every case; results in the order of ``cases``."""
+def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None
+        ) -> list[CaseResult]:
+    """Fly every case; results in the order of ``cases``.  A case the scalar loop would
+    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own."""
     results: list[CaseResult | None] = [None] * len(cases)
     for idx in groups(cases, batch_size):
-        sub = [cases[i] for i in idx]
-        for i, r in zip(idx, run_batch(sub, record=record)):
+        try:
+            batch = run_batch([cases[i] for i in idx], record=record)
+        except Exception:  # noqa: BLE001 - find the cases that raise, fly the others
+            batch = _run_checked([cases[i] for i in idx], record)
+        for i, r in zip(idx, batch):
             results[i] = r
     return [r for r in results if r is not None]
+
+
+def _scalar_build_error(params: Params) -> str | None:
+    """What building the scalar loop's cores of a case raises (None: nothing)."""
+    try:
+        for spec in graph.LOCKSTEP_NODES:
+            graph.build_core(spec, params[spec.name])
+    except Exception as exc:  # noqa: BLE001 - recorded as the case's error
+        return adapter.describe(exc)
+    return None
+
+
+def _run_checked(cases: Sequence[Params], record: bool) -> list[CaseResult]:
+    """``run_batch`` of the cases whose scalar cores build; the others are errors."""
+    n = step_count(cases[0]['plant']['duration'], cases[0]['plant']['time_step'])
+    errors = [_scalar_build_error(c) for c in cases]
+    good = [i for i, e in enumerate(errors) if e is None]
+    out = [CaseResult(None, e, n, 0) if e is not None else None for e in errors]
+    if good:
+        for i, r in zip(good, run_batch([cases[i] for i in good], record=record)):
+            out[i] = r
+    return [r for r in out if r is not None]
 
 
 class _Lead:

@@ -14,6 +14,7 @@
   <exec_depend>quad_wind</exec_depend>
   <exec_depend>quad_control</exec_depend>
   <exec_depend>quad_recording</exec_depend>
+  <exec_depend>quad_batch</exec_depend>
   <exec_depend>quad_analysis</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rclpy</exec_depend>

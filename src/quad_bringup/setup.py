@@ -21,7 +21,7 @@ setup(
         ('share/' + package_name + '/config/presets', sorted(glob('config/presets/*.yaml'))),
     ],
     install_requires=['quad_common', 'quad_ros', 'quad_sim', 'quad_wind', 'quad_control',
-                      'quad_recording', 'quad_analysis'],
+                      'quad_batch', 'quad_recording', 'quad_analysis'],
     extras_require={'test': ['pytest'], 'sweep': ['dask[distributed]>=2024.1']},
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',

@@ -23,7 +23,7 @@ import numpy as np
 
 from quad_common import graph, topics
 from quad_common.records import RunRecord
-from quad_common.samples import AttitudeSetpoint
+from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_control.reference_core import ReferenceCore
 from quad_sim.plant import step_count
 
@@ -94,7 +94,7 @@ def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[
     by: dict[tuple, list[int]] = {}
     for i, p in enumerate(cases):
         by.setdefault(group_key(p), []).append(i)
-    out = []
+    out: list[list[int]] = []
     for idx in by.values():
         size = batch_size or len(idx)
         out.extend(idx[a:a + size] for a in range(0, len(idx), size))
@@ -155,8 +155,8 @@ class _Lead:
         return truth, odom, mt, mo, bad_t | bad_o
 
 
-def _reference(params: Sequence[Mapping[str, Any]]) -> tuple[Broadcast, float]:
-    return Broadcast(params, ReferenceCore, ignore=()), params[0]['time_step']
+def _reference(params: Sequence[Mapping[str, Any]]) -> Broadcast:
+    return Broadcast(params, ReferenceCore, ignore=())
 
 
 def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResult]:
@@ -172,7 +172,7 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
     plant = BatchPlant(plant_configs(plant_p))
     sensor = batch_sensor(plant_p) or adapter.ScalarSensor(plant_p)
     wind = batch_wind(wind_p, n) or adapter.ScalarWind(wind_p)
-    refs, ref_dt = _reference(ref_p)
+    refs = _reference(ref_p)
     pos_laws, att_laws = _laws()
     pos_name = pos_p[0]['position_controller']
     att_name = att_p[0]['attitude_controller']
@@ -208,15 +208,13 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
             truth, odom, mt, mo, bad = lead(k)
             bad &= active
             if bad.any():
-                for i in np.flatnonzero(bad):
-                    error[i] = ('MessageError: odometry is non-finite, not unit or its rates '
+                for j in np.flatnonzero(bad).tolist():
+                    error[j] = ('MessageError: odometry is non-finite, not unit or its rates '
                                 f'overflow at step {k}')
-                    rows[i] = k
-                    active[i] = False
+                    rows[j] = k
+                    active[j] = False
             wind_row = wind.step(k, mt.position, mt.velocity)
-            t = k * ref_dt
-            ref_row = refs.rows(lambda core: core.step(k, {})['reference'])
-            from quad_common.samples import ReferenceSample
+            ref_row: Any = refs.rows(lambda core: core.step(k, {})['reference'])
             ref = ReferenceSample(*ref_row)
             setpoint, pos_obs = position.step(mo, ref)
             command, att_obs = attitude.step(mo, AttitudeSetpoint(*setpoint))
@@ -238,16 +236,15 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
                 for key, h in hist.items():
                     h[k] = values[key]
             stream.step(k, values, active)
-            del t
             if k < n:
                 failed, reasons = plant.check()
                 failed &= active
-                for i in np.flatnonzero(failed):
-                    failure[i] = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * dt:.2f} s): '
-                                  f'{reasons[i]}')
-                    rows[i] = k + 1
-                    active[i] = False
-                    plant.reset_case(i)
+                for j in np.flatnonzero(failed).tolist():
+                    failure[j] = (f'vehicle diverged at step {k + 1} (t = {(k + 1) * dt:.2f} s): '
+                                  f'{reasons[j]}')
+                    rows[j] = k + 1
+                    active[j] = False
+                    plant.reset_case(j)
     wall = time.perf_counter() - start
     per_case = wall / n_cases
     out = []

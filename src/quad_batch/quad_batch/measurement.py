@@ -3,6 +3,8 @@
 would have refused the row (non-finite, non-unit quaternion, overflowing rates)."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from quad_common.measurement import QUATERNION_NORM_TOLERANCE, Measurement
@@ -39,6 +41,6 @@ def measure(row: Array) -> tuple[Measurement, Array]:
     yaw_rate = (sr * q + cr * r) / cp
     for v in (*velocity, roll_rate, pitch_rate, yaw_rate):
         bad |= ~np.isfinite(v)
-    return (Measurement((x, y, z), velocity, (roll, pitch, yaw),
-                        (roll_rate, pitch_rate, yaw_rate), (p, q, r), (r02, r12, r22),
-                        (r00, r01, r02, r10, r11, r12, r20, r21, r22)), bad)
+    fields: Any = ((x, y, z), velocity, (roll, pitch, yaw), (roll_rate, pitch_rate, yaw_rate),
+              (p, q, r), (r02, r12, r22), (r00, r01, r02, r10, r11, r12, r20, r21, r22))
+    return Measurement(*fields), bad

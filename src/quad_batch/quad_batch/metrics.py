@@ -122,7 +122,7 @@ class StreamingMetrics:
 
     def finish(self, rows: Array, wall_time: float) -> list[dict[str, Any]]:
         """Per case, the flattened metrics of its first ``rows[i]`` steps (``{}`` if 0)."""
-        out = []
+        out: list[dict[str, Any]] = []
         keys_all = self.keys
         after5 = round(5.0 * _US)
         for i in range(self.n):

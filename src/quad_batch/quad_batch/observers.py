@@ -50,7 +50,7 @@ class BatchESOBank:
         self.E = np.zeros((3, 3, n))
         self.started = False
 
-    def reset(self, outputs: Sequence[Array], rates: Sequence[Array]) -> None:
+    def reset(self, outputs: Sequence[Any], rates: Sequence[Any]) -> None:
         E = self.E
         for i in range(3):
             E[0, i] = outputs[i]

@@ -88,7 +88,8 @@ class BatchPlant:
     def __init__(self, configs: Sequence[PlantConfig]) -> None:
         structures = {PlantStructure.of(c) for c in configs}
         if len(structures) != 1:
-            raise ValueError(f'a batch needs one plant structure, got {sorted(map(str, structures))}')
+            raise ValueError('a batch needs one plant structure, got '
+                             f'{sorted(map(str, structures))}')
         steps = {c.time_step for c in configs}
         if len(steps) != 1:
             raise ValueError('a batch needs one time step')

@@ -18,7 +18,8 @@ class Broadcast:
     array per field: the scalar values themselves, so they are the scalar model's bit for bit.
     """
 
-    def __init__(self, params: Sequence[Mapping[str, Any]], make: Callable[[Mapping[str, Any]], Any],
+    def __init__(self, params: Sequence[Mapping[str, Any]],
+                 make: Callable[[Mapping[str, Any]], Any],
                  ignore: Iterable[str] = ('seed',)) -> None:
         ignore = tuple(ignore)
         keys: dict[str, int] = {}

@@ -258,6 +258,114 @@ def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
     return row
 
 
+def _case_params(case: Case) -> tuple[dict[str, Any], str]:
+    from quad_bringup import scenario
+    from quad_common.hashing import parameter_hash
+    params = scenario.load([scenario.scenario_path(case.scenario)], case.parameter_overrides())
+    return params, parameter_hash(scenario.flat(params))
+
+
+def _status(row: dict[str, Any], failure: str | None) -> None:
+    """The status columns of a flown case (``run_case``'s rule)."""
+    if failure is not None:
+        row.update(status='diverged', failure=failure)
+    elif row['rmse_3d_last_5s'] is None or not row['rmse_3d_last_5s'] < STABLE_BOUND:
+        row.update(status='unstable',
+                   failure=f'RMSE over the last {LAST_WINDOW:g} s is '
+                           f'{row["rmse_3d_last_5s"]:.3g} m >= {STABLE_BOUND:g} m')
+    else:
+        row.update(status='ok', stable=True)
+
+
+def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Fly cases with the batched engine (``quad_batch.engine``): one row per case, the
+    columns of ``run_case`` (``case_wall_time``: the batch's wall time over its size).
+    Never raises: a case that raises is an 'error' row, and if the batch itself fails every
+    case falls back to ``run_case``."""
+    from quad_batch import engine
+
+    start = time.perf_counter()
+    cases = [c if isinstance(c, Case) else Case(**c) for c in cases]
+    rows: list[dict[str, Any] | None] = [None] * len(cases)
+    flown, params = [], []
+    for i, case in enumerate(cases):
+        row: dict[str, Any] = dict(asdict(case))
+        row.update(status='error', stable=False, failure=None, parameter_hash=None)
+        try:
+            p, phash = _case_params(case)
+        except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
+            last = traceback.extract_tb(exc.__traceback__)[-1]
+            row['failure'] = (f'{type(exc).__name__}: {exc} '
+                              f'({Path(last.filename).name}:{last.lineno})')
+            rows[i] = row
+            continue
+        row['parameter_hash'] = phash
+        rows[i] = row
+        flown.append(i)
+        params.append(p)
+    try:
+        results = engine.run(params) if params else []
+    except Exception:  # noqa: BLE001 - the engine's own failure: fly these cases one by one
+        for i in flown:
+            rows[i] = run_case(cases[i])
+        flown, results = [], []
+    for i, res in zip(flown, results):
+        row = rows[i]
+        assert row is not None
+        if res.error is not None:
+            row['failure'] = res.error
+            continue
+        row.update({k: _cell(v) for k, v in res.metrics.items()})
+        _status(row, res.failure)
+    wall = (time.perf_counter() - start) / max(len(cases), 1)
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat()
+    worker = f'{socket.gethostname()}:{os.getpid()}'
+    out = []
+    for row in rows:
+        assert row is not None
+        row.setdefault('case_wall_time', wall)
+        row.setdefault('finished_at', now)
+        row.setdefault('worker', worker)
+        out.append(row)
+    return out
+
+
+#: Memory one batched case holds while it flies a 40 s run (its metric series, the laws'
+#: and models' states, temporaries), bytes: measured peak per case (docs/performance.md)
+#: with a margin.
+CASE_BYTES = 1 << 20
+#: Largest batch: beyond this the time per case-step no longer falls (docs/performance.md).
+MAX_BATCH = 1024
+
+
+def batch_size_for(n_cases: int, workers: int, memory: int | None = None) -> int:
+    """A batch size for ``n_cases`` on ``workers``: at most a quarter of the free memory per
+    worker (``CASE_BYTES`` a case), at most ``MAX_BATCH``, and small enough that every worker
+    gets at least two batches."""
+    if memory is None:
+        try:
+            memory = os.sysconf('SC_AVPHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
+        except (ValueError, OSError, AttributeError):
+            memory = 1 << 32
+    by_memory = max(1, memory // (4 * max(workers, 1) * CASE_BYTES))
+    spread = max(1, math.ceil(n_cases / (2 * max(workers, 1))))
+    return int(max(1, min(MAX_BATCH, by_memory, spread)))
+
+
+def batches(cases: Sequence[Case], size: int) -> list[list[Case]]:
+    """The cases in batches of at most ``size`` that the engine flies as one (same scenario,
+    controller, conditions and overrides; W20 and seed vary), in first-seen order."""
+    by: dict[tuple, list[Case]] = {}
+    for c in cases:
+        key = (c.scenario, c.controller, c.form, c.drag, c.sensor, c.aero, c.overrides,
+               c.preset_values)
+        by.setdefault(key, []).append(c)
+    out = []
+    for group in by.values():
+        out.extend(group[a:a + size] for a in range(0, len(group), size))
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # The sweep
 # --------------------------------------------------------------------------------------------
@@ -286,13 +394,18 @@ def _cluster(scheduler: str | None, workers: int | None):
 
 def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None = None,
               workers: int | None = None, client=None, retry_errors: bool = False,
-              progress=None) -> dict[str, Any]:
+              progress=None, engine: str = 'batch', batch_size: int | None = None,
+              batch_progress=None) -> dict[str, Any]:
     """Run the cases not yet in ``out`` and merge; returns counts and the run id.
 
     ``client``: an existing ``dask.distributed.Client`` (else one is made from ``scheduler``
-    or a LocalCluster of ``workers`` processes).  ``progress(done, total, row)`` is called
-    after each finished case.
+    or a LocalCluster of ``workers`` processes).  ``engine``: 'batch' (one Dask task per
+    batch of ``batch_size`` cases, ``batch_size_for`` if None; ``quad_batch``) or 'scalar'
+    (one task per case, ``loop.run``).  ``progress(done, total, row)`` is called after each
+    finished case, ``batch_progress(done, total, rows)`` after each finished batch.
     """
+    if engine not in ('batch', 'scalar'):
+        raise ValueError(f"engine must be 'batch' or 'scalar', got {engine!r}")
     from dask.distributed import as_completed
 
     out = Path(out)
@@ -320,24 +433,40 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
         if own:
             client, cluster = _cluster(scheduler, workers)
         try:
-            payload = [asdict(c) for c in todo]
-            futures = client.map(run_case, payload, pure=False)
-            by_future = dict(zip(futures, todo))
+            if engine == 'batch':
+                n_workers = len(client.scheduler_info().get('workers', {})) or workers or 1
+                size = batch_size or batch_size_for(len(todo), n_workers)
+                groups = batches(todo, size)
+                summary['batches'] = len(groups)
+                summary['batch_size'] = size
+                futures = client.map(run_batch_cases, [[asdict(c) for c in g] for g in groups],
+                                     pure=False)
+            else:
+                groups = [[c] for c in todo]
+                futures = client.map(run_case, [asdict(c) for c in todo], pure=False)
+            by_future = dict(zip(futures, groups))
+            batches_done = 0
             for fut in as_completed(futures):
-                case = by_future[fut]
+                group = by_future[fut]
                 try:
-                    row = fut.result()
+                    result = fut.result()
+                    rows = result if engine == 'batch' else [result]
                 except Exception as exc:  # noqa: BLE001 - e.g. a worker died
-                    row = {**asdict(case), 'status': 'error', 'stable': False,
-                           'failure': f'{type(exc).__name__} on the cluster: {exc}',
-                           'finished_at': _dt.datetime.now(_dt.timezone.utc).isoformat()}
-                row['run_id'] = run_id
-                write_part(out, row)
-                summary['ran'] += 1
-                summary['not_ok'] += row.get('status') != 'ok'
-                summary['errors'] += row.get('status') == 'error'
-                if progress is not None:
-                    progress(summary['ran'], len(todo), row)
+                    now = _dt.datetime.now(_dt.timezone.utc).isoformat()
+                    rows = [{**asdict(case), 'status': 'error', 'stable': False,
+                             'failure': f'{type(exc).__name__} on the cluster: {exc}',
+                             'finished_at': now} for case in group]
+                for row in rows:
+                    row['run_id'] = run_id
+                    write_part(out, row)
+                    summary['ran'] += 1
+                    summary['not_ok'] += row.get('status') != 'ok'
+                    summary['errors'] += row.get('status') == 'error'
+                    if progress is not None:
+                        progress(summary['ran'], len(todo), row)
+                batches_done += 1
+                if batch_progress is not None:
+                    batch_progress(batches_done, len(groups), rows)
                 fut.release()
         finally:
             if own:
@@ -419,6 +548,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('--every', type=int, default=1, metavar='N',
                    help='print progress every N finished cases (and every case not ok)')
     r.add_argument('--quiet', action='store_true', help='no progress lines')
+    r.add_argument('--engine', choices=('batch', 'scalar'), default='batch',
+                   help="'batch': B cases at once per Dask task (quad_batch, the default); "
+                        "'scalar': one case per task through quad_bringup.loop.run")
+    r.add_argument('--batch-size', type=int, default=None, metavar='B',
+                   help='cases per batch with --engine batch (default: from the free memory '
+                        'and the number of workers, at most 1024)')
     p = sub.add_parser('report', help='write study.md and its figures from a sweep table')
     p.add_argument('--table', type=Path, default=Path('results/study.parquet'))
     p.add_argument('--out', type=Path, default=Path('docs'))
@@ -467,9 +602,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.every < 1:
         print(f'quad-sweep: --every must be at least 1, got {args.every}', file=sys.stderr)
         return exit_codes.BAD_INPUT
+    if args.batch_size is not None and args.batch_size < 1:
+        print(f'quad-sweep: --batch-size must be at least 1, got {args.batch_size}',
+              file=sys.stderr)
+        return exit_codes.BAD_INPUT
     started = time.perf_counter()
+    batched = args.engine == 'batch'
+
+    def batch_progress(done, total, rows):
+        if args.quiet:
+            return
+        elapsed = time.perf_counter() - started
+        left = elapsed / done * (total - done)
+        first = rows[0]
+        ok = sum(r.get('status') == 'ok' for r in rows)
+        print(f'[batch {done}/{total}] {elapsed:.0f} s, about {left:.0f} s left: {len(rows)} '
+              f'cases of {first["controller"]} sensor={first.get("sensor")} '
+              f'aero={first.get("aero")} form={first["form"]} drag={first["drag"]}: {ok} ok, '
+              f'{len(rows) - ok} not ok', flush=True)
 
     def progress(done, total, row):
+        if batched and row.get('status') == 'ok':
+            return       # per batch (batch_progress); a case not ok gets its own line
         if args.quiet or (done % args.every and done != total and row.get('status') == 'ok'):
             return
         elapsed = time.perf_counter() - started
@@ -483,7 +637,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = signal.signal(signal.SIGINT, _first_interrupt_only)
     try:
         summary = run_sweep(cases, args.out, scheduler=args.scheduler, workers=args.workers,
-                            retry_errors=args.retry_errors, progress=progress)
+                            retry_errors=args.retry_errors, progress=progress,
+                            engine=args.engine, batch_size=args.batch_size,
+                            batch_progress=batch_progress)
     except KeyboardInterrupt:
         signal.signal(signal.SIGINT, signal.SIG_IGN)   # the cluster is stopped already
         kept = len(list(parts_dir(args.out).glob('*.json'))) \

@@ -1,0 +1,89 @@
+"""quad-sweep's batched engine (``--engine batch``, the default) against the scalar one: the
+same table case by case apart from the timing columns, resumable per case, one Dask task per
+batch.
+
+The tolerance is zero: the batched engine flies the same floats (tests/test_batch_engine.py)
+and its metrics are quad_analysis's bit for bit.
+"""
+from __future__ import annotations
+
+import logging
+
+import pandas as pd
+import pytest
+
+from quad_analysis import study
+from quad_bringup import sweep
+
+SHORT = {'duration': 6.0, 'wind_start': 1.0, 'wind_end': 5.0}
+#: Columns that hold timings or the run's identity, not results.
+TIMING = {'case_wall_time', 'finished_at', 'worker', 'run_id', 'wall_time', 'real_time_factor'}
+
+
+@pytest.fixture(scope='module')
+def client():
+    from dask.distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=':0', silence_logs=logging.ERROR)
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def grid():
+    """2 controllers x 2 sensors x 2 W20 x 2 seeds = 16 cases."""
+    return sweep.make_cases(seeds=(1, 2), w20s=(0.0, 10.0), controllers=('eso_mpc', 'pid'),
+                            sensors=('none', 'vio'), overrides=SHORT)
+
+
+def _table(path) -> pd.DataFrame:
+    t = study.load_table(path)
+    return t.sort_values(['controller', 'sensor', 'w20', 'seed']).reset_index(drop=True)
+
+
+def test_batch_table_equals_scalar_table(client, tmp_path):
+    cases = grid()
+    done = []
+    s_batch = sweep.run_sweep(cases, tmp_path / 'batch.parquet', client=client,
+                              batch_size=3, batch_progress=lambda d, t, rows: done.append(
+                                  (d, t, len(rows))))
+    s_scalar = sweep.run_sweep(cases, tmp_path / 'scalar.parquet', client=client,
+                               engine='scalar')
+    assert s_batch['ran'] == s_scalar['ran'] == len(cases)
+    # 4 groups of 4 cases in batches of at most 3: 8 tasks, one progress call each
+    assert s_batch['batches'] == 8 and len(done) == 8
+    assert sorted(n for _, _, n in done) == [1] * 4 + [3] * 4
+    a, b = _table(tmp_path / 'batch.parquet'), _table(tmp_path / 'scalar.parquet')
+    assert set(a.columns) == set(b.columns)
+    cols = sorted(set(a.columns) - TIMING)
+    assert (a['status'] == 'ok').all()
+    pd.testing.assert_frame_equal(a[cols], b[cols], check_exact=True)
+
+
+def test_batch_sweep_resumes_per_case(client, tmp_path):
+    """Only the missing cases run again: a part removed is re-flown, nothing else."""
+    cases = grid()[:6]
+    out = tmp_path / 'study.parquet'
+    sweep.run_sweep(cases, out, client=client)
+    before = _table(out)
+    more = grid()[:8]
+    summary = sweep.run_sweep(more, out, client=client)
+    assert summary['skipped'] == 6 and summary['ran'] == 2
+    after = _table(out)
+    assert len(after) == 8
+    keep = sorted(set(before.columns) - TIMING)
+    merged = after.merge(before[keep], how='inner', on=list(study.KEY_COLUMNS))
+    assert len(merged) == 6
+
+
+def test_batch_size_for():
+    assert sweep.batch_size_for(960, 2, memory=16 << 30) == 240
+    assert sweep.batch_size_for(100_000, 2, memory=64 << 30) == sweep.MAX_BATCH
+    assert sweep.batch_size_for(10_000, 2, memory=1 << 30) == 128
+    assert sweep.batch_size_for(3, 8, memory=16 << 30) == 1
+
+
+def test_engine_option_is_checked():
+    with pytest.raises(ValueError):
+        sweep.run_sweep([], '/nonexistent/x.parquet', engine='vector')

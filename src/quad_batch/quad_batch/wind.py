@@ -12,6 +12,7 @@ set, broadcast to its cases.
 """
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, Mapping, Sequence
 
@@ -30,9 +31,13 @@ BLOCK = 256
 
 def window_steps(params: Mapping[str, Any], last_step: int) -> tuple[int, ...]:
     """The steps at which the scalar Dryden model is active (``DrydenWind.step``'s test)."""
-    dt = params['time_step']
-    t_on = params['wind_start'] - 1e-9
-    t_off = params['wind_end'] - 1e-9
+    return _window(float(params['time_step']), float(params['wind_start']),
+                   float(params['wind_end']), last_step)
+
+
+@functools.lru_cache(maxsize=256)
+def _window(dt: float, start: float, end: float, last_step: int) -> tuple[int, ...]:
+    t_on, t_off = start - 1e-9, end - 1e-9
     return tuple(k for k in range(last_step + 1) if not (k * dt < t_on or k * dt >= t_off))
 
 

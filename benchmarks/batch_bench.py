@@ -1,0 +1,153 @@
+"""Batched engine against the scalar loop, side by side in one run (issue 24).
+
+Modes (each a pair: scalar, batch):
+
+* ``scaling``: wall time per case-step of ``quad_batch.engine.run`` at B = 1, 16, 256, 1024,
+  4096 (the paper scenario shortened to ``--duration`` s, turbulence over the whole run,
+  VIO sensor, drag) for ``--controller``, and of ``quad_bringup.loop.run`` on the same
+  case; peak memory per case (tracemalloc peak of a second, untimed run, over B).  ``--engine-only``: the
+  laws replaced by a fixed hover command (a batched law registered here), so the row shows
+  the engine's own cost (plant, wind, sensor, references, observers, metrics).
+* ``grid``: the 960-case grid of issue 24 (eso_mpc, pid, se3, indi x W20 {5, 10} x sensors
+  {none, vio} x aero {paper, drag} x ``--seeds`` seeds) through quad-sweep with ``--engine
+  scalar`` and ``--engine batch`` on ``--workers`` workers: wall times and speed-up.
+
+Usage::
+
+    .venv/bin/python benchmarks/batch_bench.py scaling --controller pid --sizes 1,16,256,1024
+    .venv/bin/python benchmarks/batch_bench.py scaling --engine-only --sizes 1,16,256,1024,4096
+    .venv/bin/python benchmarks/batch_bench.py grid --seeds 30 --workers 2
+
+Writes a JSON line per measurement to stdout (and ``--out FILE``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+import tracemalloc
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _params(controller: str, seed: int, duration: float) -> Any:
+    from quad_analysis.study import AERO, CONTROLLER_PRESETS, CONTROLLERS, SENSORS
+    from quad_bringup import scenario
+    from quad_bringup.sweep import preset_values
+    presets = preset_values((*SENSORS['vio'], *AERO['drag'], *CONTROLLER_PRESETS.get(
+        controller, ())))
+    return scenario.load([scenario.scenario_path('paper')],
+                         {**presets, **CONTROLLERS[controller], 'seed': seed,
+                          'duration': duration, 'wind_start': 0.0, 'wind_end': duration + 1})
+
+
+class _HoverPosition:
+    """A batched position law that asks for level hover thrust (engine-only timing)."""
+
+    def __init__(self, params):
+        self.thrust = np.array([p['mass'] * p['gravity'] for p in params])
+        self.zero = np.zeros(len(params))
+
+    def step(self, meas, ref, disturbance):
+        from quad_common.samples import AttitudeSetpoint
+        return AttitudeSetpoint(self.zero, self.zero, self.zero, self.thrust)
+
+
+class _HoverAttitude:
+    """A batched attitude law that passes the thrust with zero moments (engine-only)."""
+
+    def __init__(self, params):
+        self.zero = np.zeros(len(params))
+
+    def step(self, meas, setpoint, disturbance):
+        from quad_common.samples import AttitudeCommand, ControlInput
+        z = self.zero
+        return AttitudeCommand(ControlInput(setpoint.thrust, z, z, z), (z, z, z))
+
+
+def scaling(args) -> list[dict[str, Any]]:
+    from quad_batch import engine, laws
+    from quad_bringup import loop
+    if args.engine_only:
+        laws.BATCHED_POSITION_LAWS[args.controller_law] = _HoverPosition
+        laws.BATCHED_ATTITUDE_LAWS[args.controller_law] = _HoverAttitude
+    out = []
+    base = _params(args.controller, 1, args.duration)
+    n = round(args.duration / base['plant']['time_step']) + 1
+    if not args.engine_only:
+        t = time.perf_counter()
+        loop.run(base)
+        wall = time.perf_counter() - t
+        out.append({'mode': 'scaling', 'engine': 'scalar', 'controller': args.controller,
+                    'B': 1, 'us_per_case_step': wall / n * 1e6})
+    for b in args.sizes:
+        cases = [_params(args.controller, s, args.duration) for s in range(1, min(b, 64) + 1)]
+        cases = [cases[i % len(cases)] for i in range(b)]   # the same cases repeated
+        t = time.perf_counter()
+        engine.run(cases)
+        wall = time.perf_counter() - t
+        # memory in a second run (tracemalloc slows every allocation, so not timed)
+        tracemalloc.start()
+        engine.run(cases)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        row = {'mode': 'scaling', 'engine': 'batch', 'controller': args.controller,
+               'engine_only': args.engine_only, 'B': b, 'steps': n,
+               'us_per_case_step': wall / (b * n) * 1e6,
+               'peak_bytes_per_case': peak / b}
+        out.append(row)
+        print(json.dumps(row), flush=True)
+    return out
+
+
+def grid(args) -> list[dict[str, Any]]:
+    from quad_bringup import sweep
+    out = []
+    cases = sweep.make_cases(seeds=range(1, args.seeds + 1), w20s=(5.0, 10.0),
+                             controllers=('eso_mpc', 'pid', 'se3', 'indi'),
+                             sensors=('none', 'vio'), aeros=('paper', 'drag'))
+    walls = {}
+    for name in ('scalar', 'batch'):
+        with tempfile.TemporaryDirectory() as tmp:
+            t = time.perf_counter()
+            s = sweep.run_sweep(cases, Path(tmp) / 'grid.parquet', workers=args.workers,
+                                engine=name)
+            walls[name] = time.perf_counter() - t
+        row = {'mode': 'grid', 'engine': name, 'cases': len(cases), 'workers': args.workers,
+               'wall_time': walls[name], 'not_ok': s['not_ok'],
+               'batches': s.get('batches'), 'batch_size': s.get('batch_size')}
+        out.append(row)
+        print(json.dumps(row), flush=True)
+    out.append({'mode': 'grid', 'speedup': walls['scalar'] / walls['batch']})
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('mode', choices=('scaling', 'grid'))
+    ap.add_argument('--controller', default='pid')
+    ap.add_argument('--sizes', default='1,16,256,1024,4096')
+    ap.add_argument('--duration', type=float, default=2.0)
+    ap.add_argument('--engine-only', action='store_true')
+    ap.add_argument('--seeds', type=int, default=30)
+    ap.add_argument('--workers', type=int, default=2)
+    ap.add_argument('--out', type=Path, default=None)
+    args = ap.parse_args(argv)
+    args.sizes = [int(s) for s in args.sizes.split(',')]
+    from quad_analysis.study import CONTROLLERS
+    args.controller_law = CONTROLLERS[args.controller].get('position_controller', 'eso_mpc')
+    rows = scaling(args) if args.mode == 'scaling' else grid(args)
+    for r in rows:
+        print(json.dumps(r))
+    if args.out:
+        with args.out.open('a') as f:
+            for r in rows:
+                f.write(json.dumps(r) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

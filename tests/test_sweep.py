@@ -272,12 +272,13 @@ def test_ctrl_c_gives_one_line_exit_130_and_keeps_the_finished_cases(tmp_path, t
     exe = Path(sys.executable).with_name('quad-sweep')
     proc = subprocess.Popen([str(exe), 'run', '--seeds', '6', '--w20', '0,10', '--controllers',
                              'eso_mpc', '--set', 'duration=3', '--set', 'wind_start=1',
-                             '--set', 'wind_end=2', '--workers', '2', '--out', str(out)],
+                             '--set', 'wind_end=2', '--workers', '2', '--out', str(out),
+                             '--batch-size', '1'],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
         first = proc.stdout.readline()        # a case has finished: the sweep runs
-        assert first.startswith('[1/12] '), first
+        assert first.startswith('[batch 1/12] '), first   # one case per batch here
         (os.killpg if to == 'group' else os.kill)(proc.pid, signal.SIGINT)
         rest, err = proc.communicate(timeout=60)
     finally:

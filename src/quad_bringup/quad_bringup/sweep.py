@@ -8,6 +8,11 @@ parquet table; the default study (``make study``)::
     quad-sweep run --seeds 20 --w20 0,5,10,15 --controllers eso_mpc,pid,mpc_no_eso,se3,indi \\
         --sensors none,mocap,vio --aero paper,drag --out results/study.parquet --every 50
 
+* Engines: ``--engine batch`` (the default) flies the cases with ``quad_batch.engine``, B
+  cases at once (the same floats as ``loop.run``, tests/test_batch_engine.py), one Dask task
+  per batch of ``--batch-size`` cases (default ``batch_size_for``: from the free memory and
+  the workers, at most 1024) of one controller and condition; ``--engine scalar`` flies one
+  case per task through ``loop.run``.  Progress is a line per finished batch.
 * The cases run on a ``dask.distributed`` ``LocalCluster`` (worker processes, one thread each;
   ``--workers`` defaults to the number of cores) or on an existing scheduler (``--scheduler
   tcp://host:8786``).

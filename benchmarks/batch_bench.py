@@ -7,7 +7,8 @@ Modes (each a pair: scalar, batch):
   VIO sensor, drag) for ``--controller``, and of ``quad_bringup.loop.run`` on the same
   case; peak memory per case (tracemalloc peak of a second, untimed run, over B).
   ``--engine-only``: the laws replaced by a fixed hover command (a batched law registered
-  here), so the row shows the engine's own cost (plant, wind, sensor, references, observers, metrics).
+  here), so the row shows the engine's own cost (plant, wind, sensor, references, observers,
+  metrics).
 * ``grid``: the 960-case grid of issue 24 (eso_mpc, pid, se3, indi x W20 {5, 10} x sensors
   {none, vio} x aero {paper, drag} x ``--seeds`` seeds) through quad-sweep with ``--engine
   scalar`` and ``--engine batch`` on ``--workers`` workers: wall times and speed-up.

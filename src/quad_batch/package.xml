@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>quad_batch</name>
+  <version>0.2.0</version>
+  <description>Batched closed loop: numpy mirrors of the scalar cores over B cases.</description>
+  <maintainer email="maintainers@quad-eso-mpc.invalid">quad-eso-mpc maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>quad_common</exec_depend>
+  <exec_depend>quad_control</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>quad_bringup</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

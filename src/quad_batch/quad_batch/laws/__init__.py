@@ -1,0 +1,20 @@
+"""Batched mirrors of the scalar position and attitude laws (``quad_control.laws``).
+
+A batched class is built from one host-node parameter mapping per case (what the scalar
+``cls(params)`` gets) and steps B cases at once: ``step`` takes the scalar step's named
+tuples with every float replaced by a float64 array of shape (B,) and returns the scalar's
+named tuple of (B,) arrays, bit for bit the scalar law's results (numpy's transcendentals
+aside, see the tests).  Keys are the scalar registry names.
+"""
+from __future__ import annotations
+
+from . import eso_mpc
+
+BATCHED_POSITION_LAWS: dict[str, type] = {
+    'eso_mpc': eso_mpc.BatchedEsoMpcPositionLaw,
+}
+BATCHED_ATTITUDE_LAWS: dict[str, type] = {
+    'eso_mpc': eso_mpc.BatchedEsoMpcAttitudeLaw,
+}
+
+__all__ = ['BATCHED_ATTITUDE_LAWS', 'BATCHED_POSITION_LAWS']

@@ -1,0 +1,146 @@
+"""Batched ``quad_control.laws.eso_mpc``: the paper's position MPC and attitude FL + MPC.
+
+The MPC-only baseline (``mpc_no_eso``) is the same law fed a zero disturbance by the engine
+(``eso_enabled: false``), exactly as the scalar position and attitude cores do.  Only the
+closed-form solver is batched; ``mpc_solver: osqp`` is refused (it stays scalar).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from quad_common.measurement import Measurement
+from quad_common.samples import AttitudeCommand, AttitudeSetpoint, ControlInput, ReferenceSample
+from quad_control.equations import double_integrator_model, integral_error_model
+from quad_control.mpc import LinearMPC
+
+from .common import (
+    Inertia,
+    Params,
+    as_tuple,
+    check_params,
+    column,
+    reference_angles,
+    torques_from_virtual,
+    wrap_angle,
+)
+from .mpc import BatchedFirstMove
+
+Vec3 = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _closed_form_only(params: Params) -> None:
+    bad = [i for i, p in enumerate(params) if p['mpc_solver'] != 'closed_form']
+    if bad:
+        raise ValueError(f"batched eso_mpc: mpc_solver 'osqp' stays scalar (cases {bad})")
+
+
+class BatchedEsoMpcPositionLaw:
+    """``EsoMpcPositionLaw`` over B cases (section 4.1, eq 15, 17-20, 23-25)."""
+
+    def __init__(self, params: Params) -> None:
+        params = check_params(params)
+        _closed_form_only(params)
+        self.cases = len(params)
+        self.mass = column(params, 'mass')
+        self.gravity = column(params, 'gravity')
+        self.dt = column(params, 'time_step')
+        self.max_tilt = column(params, 'max_tilt')
+        self.min_thrust = column(params, 'min_thrust')
+        self.max_thrust = column(params, 'max_thrust')
+        z, xy = [], [[], []]
+        for p in params:
+            a, b0 = integral_error_model(p['time_step'])
+            z.append(LinearMPC(a, b0, p['q_z'], [p['r_z']], p['horizon_z'],
+                               p['control_horizon_z']))
+            q_xy, r_xy, n2, nu = p['q_xy'], p['r_xy'], p['horizon_xy'], p['control_horizon_xy']
+            xy[0].append(LinearMPC(a, b0, q_xy[:3], [r_xy[0]], n2, nu))
+            xy[1].append(LinearMPC(a, b0, q_xy[3:], [r_xy[1]], n2, nu))
+        self.mpc_z = BatchedFirstMove([z])
+        self.mpc_xy = BatchedFirstMove(xy)
+        self._integral = np.zeros((3, self.cases))
+        self._e = np.empty((3, self.cases))
+        self._de = np.empty((3, self.cases))
+
+    def update(self, params: Params) -> None:
+        """New MPC weights from the next step; the integral of the error is kept."""
+        integral = self._integral
+        self.__init__(params)  # type: ignore[misc]
+        self._integral = integral
+
+    def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
+             ) -> AttitudeSetpoint:
+        """``EsoMpcPositionLaw.step`` per case ((B,) arrays in, new (B,) arrays out)."""
+        m, g = self.mass, self.gravity
+        pos, vel = meas.position, meas.velocity
+        uz = meas.thrust_axis[2]
+        e, de, integral = self._e, self._de, self._integral
+        np.subtract(pos[0], ref.x, out=e[0])
+        np.subtract(pos[1], ref.y, out=e[1])
+        np.subtract(pos[2], ref.z, out=e[2])
+        np.subtract(vel[0], ref.vx, out=de[0])
+        np.subtract(vel[1], ref.vy, out=de[1])
+        np.subtract(vel[2], ref.vz, out=de[2])
+        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+            b_z = uz / m
+            u1_ref = m * (ref.az + g) / uz                   # eq 15
+            comp_z = disturbance[2] / b_z
+            u1_move = self.mpc_z.first_move((e[2], de[2], integral[2]), b_z)[0]
+            thrust = u1_ref + u1_move
+            thrust -= comp_z                                 # eq 23
+            lo, hi = self.min_thrust, self.max_thrust
+            thrust = np.where(lo > thrust, lo, thrust)
+            thrust = np.where(hi < thrust, hi, thrust)
+            b_xy = thrust / m
+            acc = np.stack((ref.ax, ref.ay))
+            acc *= m
+            acc /= thrust                                    # eq 15 with U1 from eq 23
+            comp = np.stack((disturbance[0], disturbance[1]))
+            comp /= b_xy
+            u = self.mpc_xy.first_move((e[:2], de[:2], integral[:2]), b_xy)
+            u += acc                                         # uxr + mx (commutative)
+            u -= comp                                        # eq 24
+            # no thrust: level attitude (the scalar's thrust <= 0.0 branch; NaN is not <= 0)
+            u[:, thrust <= 0.0] = 0.0
+            roll_r, pitch_r = reference_angles(u[0], u[1], meas.euler[2], self.max_tilt)
+        integral += self.dt * e
+        return AttitudeSetpoint(roll_r, pitch_r, ref.yaw, thrust)
+
+
+class BatchedEsoMpcAttitudeLaw:
+    """``EsoMpcAttitudeLaw`` over B cases (section 4.2, eq 27-32)."""
+
+    def __init__(self, params: Params) -> None:
+        params = check_params(params)
+        _closed_form_only(params)
+        self.cases = len(params)
+        self.inertia = Inertia(params)
+        models: list[list[LinearMPC]] = [[], [], []]
+        for p in params:
+            a, b0 = double_integrator_model(p['time_step'])
+            q, r = p['q_attitude'], p['r_attitude']
+            for i in range(3):
+                models[i].append(LinearMPC(a, b0, q[2 * i:2 * i + 2], [r[i]],
+                                           p['horizon_attitude'],
+                                           p['control_horizon_attitude']))
+        self.mpc = BatchedFirstMove(models)
+        self._e = np.empty((3, self.cases))
+
+    def update(self, params: Params) -> None:
+        """New MPC weights from the next step (no state)."""
+        self.__init__(params)  # type: ignore[misc]
+
+    def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
+             ) -> AttitudeCommand:
+        """``EsoMpcAttitudeLaw.step`` per case."""
+        angles = meas.euler
+        e = self._e
+        np.subtract(angles[0], setpoint[0], out=e[0])
+        np.subtract(angles[1], setpoint[1], out=e[1])
+        np.subtract(angles[2], setpoint[2], out=e[2])
+        e = wrap_angle(e)
+        rates = np.stack(meas.euler_rates)
+        v = self.mpc.first_move_unit((e, rates))
+        v -= np.stack(disturbance)                           # eq 32
+        torque = torques_from_virtual(v, rates, self.inertia)
+        return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))
+

@@ -1,0 +1,23 @@
+"""ament_python package quad_batch; also installs with plain pip.
+
+Skeleton of branch batchlaws (the batched laws only); replaced by the engine branch's."""
+from setuptools import find_packages, setup
+
+package_name = 'quad_batch'
+
+setup(
+    name=package_name,
+    version='0.2.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['quad_common', 'quad_control'],
+    extras_require={'test': ['pytest']},
+    zip_safe=True,
+    maintainer='quad-eso-mpc maintainers',
+    maintainer_email='maintainers@quad-eso-mpc.invalid',
+    description='Batched closed loop: numpy mirrors of the scalar cores over B cases.',
+    license='Apache-2.0',
+)

@@ -91,25 +91,53 @@ def clip_unit(v: np.ndarray) -> np.ndarray:
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:
-    """``(a + pi) % tau - pi`` (``quad_common.rotations.wrap_angle``; numpy's ``%`` of
-    floats is Python's: ``fmod``, then the divisor's sign)."""
-    out = np.add(a, PI)
-    np.remainder(out, TAU, out=out)
-    np.subtract(out, PI, out=out)
+    """``(a + pi) % tau - pi`` (``quad_common.rotations.wrap_angle``) as a new array.
+
+    Python's ``x % tau`` is ``fmod(x, tau)``, plus ``tau`` when that is negative, and +0.0
+    for a zero.  For ``|x| < tau`` the ``fmod`` is ``x`` itself (exact), so the result is
+    ``x`` for ``x >= 0`` and ``x + tau`` (rounded) for ``x < 0``; a zero of either sign
+    then gives ``-pi`` after the subtraction, as the scalar's +0.0 does.  Only the rare
+    ``|x| >= tau`` (and NaN stays NaN) go through ``np.remainder``, which is Python's
+    ``%`` for floats (``fmod``, then the divisor's sign).
+    """
+    x = np.add(a, PI)
+    out = np.add(x, TAU)
+    np.copyto(out, x, where=x >= 0.0)
+    far = np.abs(x) >= TAU
+    if far.any():
+        with np.errstate(invalid='ignore'):
+            out[far] = np.remainder(x[far], TAU)
+    out -= PI
     return out
 
 
-def reference_angles(ux: np.ndarray, uy: np.ndarray, yaw: np.ndarray, max_tilt: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray]:
-    """``quad_control.equations.reference_angles`` (eq 25) per case."""
+def clamp_nonzero(x: np.ndarray, lo: Any, hi: Any, out: np.ndarray | None = None
+                  ) -> np.ndarray:
+    """``hi if hi < x else (lo if lo > x else x)`` for bounds that are not zero (and not NaN):
+    ``np.minimum(np.maximum(x, lo), hi)``.  numpy's maximum and minimum propagate a NaN ``x``
+    as the conditionals do; they differ from them only between +0.0 and -0.0 (which one is
+    returned for equal values), which cannot happen with nonzero bounds."""
+    out = np.maximum(x, lo, out=out)
+    return np.minimum(out, hi, out=out)
+
+
+def reference_angles(ux: np.ndarray, uy: np.ndarray, yaw: np.ndarray, max_tilt: np.ndarray,
+                     neg_max_tilt: np.ndarray) -> np.ndarray:
+    """``quad_control.equations.reference_angles`` (eq 25) per case: a new (2, B) array of
+    roll and pitch.  ``max_tilt`` must be positive (the parameter is at least 0.01), so the
+    clamps are ``clamp_nonzero``s, as is ``clip_unit``."""
     s, c = np.sin(yaw), np.cos(yaw)
-    roll = np.arcsin(clip_unit(ux * s - uy * c))
-    pitch = np.arcsin(clip_unit((ux * c + uy * s) / np.cos(roll)))
-    lo = -max_tilt
-    roll = np.where(lo > roll, lo, roll)
-    pitch = np.where(lo > pitch, lo, pitch)
-    return (np.where(max_tilt < roll, max_tilt, roll),
-            np.where(max_tilt < pitch, max_tilt, pitch))
+    out = np.empty((2, ux.shape[0]))
+    arg = np.multiply(ux, s)
+    arg -= uy * c
+    clamp_nonzero(arg, -1.0, 1.0, out=arg)
+    np.arcsin(arg, out=out[0])
+    np.multiply(ux, c, out=arg)
+    arg += uy * s
+    arg /= np.cos(out[0])
+    clamp_nonzero(arg, -1.0, 1.0, out=arg)
+    np.arcsin(arg, out=out[1])
+    return clamp_nonzero(out, neg_max_tilt, max_tilt, out=out)
 
 
 class Inertia:
@@ -123,27 +151,35 @@ class Inertia:
         self.diff = np.stack((iy - iz, iz - ix, ix - iy))
 
 
-#: eq 27's rate products: V_i couples rates FIRST[i] and SECOND[i]
-_FIRST = np.array([1, 0, 0])
-_SECOND = np.array([2, 2, 1])
+#: eq 27's rate products: V_i couples the Euler rates _PAIRS[i]
+_PAIRS = ((1, 2), (0, 2), (0, 1))
 
 
-def torques_from_virtual(v: np.ndarray, rates: np.ndarray, inertia: Inertia) -> np.ndarray:
-    """``quad_control.equations.torques_from_virtual`` on (3, B) ``v`` and Euler ``rates``:
-    ``U_i = I_i V_i - ((I_j - I_k) r_a) r_b``."""
-    coupling = inertia.diff * rates[_FIRST]
-    coupling *= rates[_SECOND]
-    out = inertia.diag * v
+def _coupling(out: np.ndarray, rates: Sequence[np.ndarray], inertia: Inertia) -> np.ndarray:
+    """``((I_j - I_k) r_a) r_b`` of eq 27 for the three axes, into ``out`` (3, B)."""
+    diff = inertia.diff
+    for i, (a, b) in enumerate(_PAIRS):
+        row = out[i]
+        np.multiply(diff[i], rates[a], out=row)
+        row *= rates[b]
+    return out
+
+
+def torques_from_virtual(v: np.ndarray, rates: Sequence[np.ndarray], inertia: Inertia
+                         ) -> np.ndarray:
+    """``quad_control.equations.torques_from_virtual`` on (3, B) ``v`` and the Euler
+    ``rates``: a new (3, B) array ``U_i = I_i V_i - ((I_j - I_k) r_a) r_b``."""
+    coupling = _coupling(np.empty_like(v), rates, inertia)
+    out = np.multiply(inertia.diag, v)
     out -= coupling
     return out
 
 
-def virtual_from_torques(torques: np.ndarray, rates: np.ndarray, inertia: Inertia
+def virtual_from_torques(torques: np.ndarray, rates: Sequence[np.ndarray], inertia: Inertia
                          ) -> np.ndarray:
-    """``quad_control.equations.virtual_from_torques`` on (3, B) arrays:
+    """``quad_control.equations.virtual_from_torques`` on (3, B) arrays: a new (3, B) array
     ``V_i = (((I_j - I_k) r_a) r_b + U_i) / I_i``."""
-    out = inertia.diff * rates[_FIRST]
-    out *= rates[_SECOND]
+    out = _coupling(np.empty_like(torques), rates, inertia)
     out += torques
     out /= inertia.diag
     return out

@@ -58,8 +58,13 @@ class BatchedEsoMpcPositionLaw:
         self.mpc_z = BatchedFirstMove([z])
         self.mpc_xy = BatchedFirstMove(xy)
         self._integral = np.zeros((3, self.cases))
+        if not (self.max_tilt > 0.0).all():
+            raise ValueError('max_tilt must be positive')
+        self._neg_max_tilt = -self.max_tilt
         self._e = np.empty((3, self.cases))
         self._de = np.empty((3, self.cases))
+        self._acc = np.empty((2, self.cases))
+        self._comp = np.empty((2, self.cases))
 
     def update(self, params: Params) -> None:
         """New MPC weights from the next step; the integral of the error is kept."""
@@ -70,10 +75,10 @@ class BatchedEsoMpcPositionLaw:
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
         """``EsoMpcPositionLaw.step`` per case ((B,) arrays in, new (B,) arrays out)."""
-        m, g = self.mass, self.gravity
+        m = self.mass
         pos, vel = meas.position, meas.velocity
         uz = meas.thrust_axis[2]
-        e, de, integral = self._e, self._de, self._integral
+        e, de, integral, acc, comp = self._e, self._de, self._integral, self._acc, self._comp
         np.subtract(pos[0], ref.x, out=e[0])
         np.subtract(pos[1], ref.y, out=e[1])
         np.subtract(pos[2], ref.z, out=e[2])
@@ -82,28 +87,33 @@ class BatchedEsoMpcPositionLaw:
         np.subtract(vel[2], ref.vz, out=de[2])
         with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
             b_z = uz / m
-            u1_ref = m * (ref.az + g) / uz                   # eq 15
+            thrust = np.add(ref.az, self.gravity)
+            thrust *= m
+            thrust /= uz                                     # u1_ref, eq 15
             comp_z = disturbance[2] / b_z
-            u1_move = self.mpc_z.first_move((e[2], de[2], integral[2]), b_z)[0]
-            thrust = u1_ref + u1_move
+            thrust += self.mpc_z.first_move((e[2], de[2], integral[2]), b_z)[0]
             thrust -= comp_z                                 # eq 23
-            lo, hi = self.min_thrust, self.max_thrust
+            lo, hi = self.min_thrust, self.max_thrust        # may be 0: conditionals
             thrust = np.where(lo > thrust, lo, thrust)
             thrust = np.where(hi < thrust, hi, thrust)
             b_xy = thrust / m
-            acc = np.stack((ref.ax, ref.ay))
+            acc[0] = ref.ax
+            acc[1] = ref.ay
             acc *= m
             acc /= thrust                                    # eq 15 with U1 from eq 23
-            comp = np.stack((disturbance[0], disturbance[1]))
+            comp[0] = disturbance[0]
+            comp[1] = disturbance[1]
             comp /= b_xy
             u = self.mpc_xy.first_move((e[:2], de[:2], integral[:2]), b_xy)
             u += acc                                         # uxr + mx (commutative)
             u -= comp                                        # eq 24
             # no thrust: level attitude (the scalar's thrust <= 0.0 branch; NaN is not <= 0)
-            u[:, thrust <= 0.0] = 0.0
-            roll_r, pitch_r = reference_angles(u[0], u[1], meas.euler[2], self.max_tilt)
-        integral += self.dt * e
-        return AttitudeSetpoint(roll_r, pitch_r, ref.yaw, thrust)
+            np.copyto(u, 0.0, where=thrust <= 0.0)
+            angles = reference_angles(u[0], u[1], meas.euler[2], self.max_tilt,
+                                      self._neg_max_tilt)
+        np.multiply(self.dt, e, out=de)
+        integral += de
+        return AttitudeSetpoint(angles[0], angles[1], ref.yaw, thrust)
 
 
 class BatchedEsoMpcAttitudeLaw:
@@ -124,6 +134,8 @@ class BatchedEsoMpcAttitudeLaw:
                                            p['control_horizon_attitude']))
         self.mpc = BatchedFirstMove(models)
         self._e = np.empty((3, self.cases))
+        self._rates = np.empty((3, self.cases))
+        self._d = np.empty((3, self.cases))
 
     def update(self, params: Params) -> None:
         """New MPC weights from the next step (no state)."""
@@ -132,15 +144,16 @@ class BatchedEsoMpcAttitudeLaw:
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:
         """``EsoMpcAttitudeLaw.step`` per case."""
-        angles = meas.euler
-        e = self._e
+        angles, rates = meas.euler, meas.euler_rates
+        e, r = self._e, self._rates
         np.subtract(angles[0], setpoint[0], out=e[0])
         np.subtract(angles[1], setpoint[1], out=e[1])
         np.subtract(angles[2], setpoint[2], out=e[2])
         e = wrap_angle(e)
-        rates = np.stack(meas.euler_rates)
-        v = self.mpc.first_move_unit((e, rates))
-        v -= np.stack(disturbance)                           # eq 32
+        r[0], r[1], r[2] = rates
+        v = self.mpc.first_move_unit((e, r))
+        d = self._d
+        d[0], d[1], d[2] = disturbance
+        v -= d                                               # eq 32
         torque = torques_from_virtual(v, rates, self.inertia)
         return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))
-

@@ -228,3 +228,56 @@ def compare(law: Any, rep: Replay, transcendental: Sequence[int] = (),
                                  f'{got[f, b]!r}, scalar {want[f, b]!r} '
                                  f'({int((~ok).sum())} values differ)')
     return worst
+
+
+# --- random inputs, scalar laws stepped one case at a time ---------------------------------
+def case_of(value: Any, b: int) -> Any:
+    """Case b of a batched named tuple (or tuple of arrays) as plain floats."""
+    if isinstance(value, np.ndarray):
+        return float(value[b])
+    items = [case_of(v, b) for v in value]
+    return type(value)(*items) if hasattr(value, '_fields') else tuple(items)
+
+
+def random_inputs(rng: np.random.Generator, n: int, nan_every: int = 7
+                  ) -> tuple[Measurement, ReferenceSample, AttitudeSetpoint, tuple]:
+    """Inputs of every size, some that the laws meet only in a broken run: thrust that the
+    clamps cut to zero, tilts past the limits, NaN disturbance estimates (every
+    ``nan_every``-th case), a rotation that is orthonormal."""
+    def vec(scale: float) -> tuple[np.ndarray, ...]:
+        return tuple(rng.normal(0.0, scale, n) for _ in range(3))
+    angles = rng.uniform(-0.6, 0.6, (3, n))
+    angles[2] *= 8.0
+    cr, sr = np.cos(angles[0]), np.sin(angles[0])
+    cp, sp = np.cos(angles[1]), np.sin(angles[1])
+    cy, sy = np.cos(angles[2]), np.sin(angles[2])
+    rot = (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+           sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, -sp, cp * sr, cp * cr)
+    meas = Measurement(vec(2.0), vec(3.0), tuple(angles), vec(4.0), vec(4.0),
+                       (rot[2], rot[5], rot[8]), rot)
+    ref = ReferenceSample(*vec(2.0), *vec(3.0), *vec(20.0), rng.uniform(-4, 4, n),
+                          rng.normal(0, 1, n))
+    dist = vec(10.0)
+    if nan_every:
+        dist[0][::nan_every] = np.nan
+    setpoint = AttitudeSetpoint(*tuple(rng.uniform(-4.0, 4.0, (3, n))), rng.uniform(0, 20, n))
+    return meas, ref, setpoint, dist
+
+
+def step_scalars(scalars: Sequence[Any], meas: Measurement, command: Any,
+                 dist: Sequence[np.ndarray]) -> np.ndarray:
+    """Each scalar law stepped on its case; outputs as (fields, B)."""
+    cols = []
+    for b, law in enumerate(scalars):
+        out = law.step(case_of(meas, b), case_of(command, b), tuple(float(d[b]) for d in dist))
+        cols.append(_flat_out(out))
+    return np.array(cols, dtype=float).T
+
+
+def assert_bits(got: np.ndarray, want: np.ndarray, what: str = '') -> None:
+    """Bit-for-bit equality (NaN payloads, the sign of zero)."""
+    bad = bits(got) != bits(want)
+    if bad.any():
+        idx = tuple(np.argwhere(bad)[0])
+        raise AssertionError(f'{what} {idx}: batched {got[idx]!r}, scalar {want[idx]!r} '
+                             f'({int(bad.sum())} values differ)')

@@ -10,14 +10,26 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from batch_law_runs import DRAG, PID, SE3, VIO, bits, compare, fly_all, replay
+from batch_law_runs import (
+    DRAG,
+    PID,
+    SE3,
+    VIO,
+    assert_bits,
+    batched_out,
+    bits,
+    case_of,
+    compare,
+    fly_all,
+    random_inputs,
+    replay,
+    step_scalars,
+)
 from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
 from quad_batch.laws.eso_mpc import BatchedEsoMpcAttitudeLaw, BatchedEsoMpcPositionLaw
 from quad_batch.laws.mpc import BatchedFirstMove
 
 from quad_common.graph import node_parameters
-from quad_common.measurement import Measurement
-from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_control.laws.eso_mpc import EsoMpcAttitudeLaw, EsoMpcPositionLaw
 from quad_control.mpc import LinearMPC
 
@@ -93,74 +105,34 @@ def test_update_keeps_the_integral_and_takes_new_weights(runs):
         meas, ref, dist = rep.inputs(k)
         got = law.step(meas, ref, dist)
         for b, s in enumerate(scalars):
-            want = s.step(_case(meas, b), _case(ref, b), tuple(float(d[b]) for d in dist))
+            want = s.step(case_of(meas, b), case_of(ref, b), tuple(float(d[b]) for d in dist))
             assert tuple(float(v[b]) for v in got) == tuple(want)
 
 
-def _case(value, b):
-    """Case b of a batched named tuple (or tuple of arrays) as plain floats."""
-    if isinstance(value, np.ndarray):
-        return float(value[b])
-    items = [_case(v, b) for v in value]
-    return type(value)(*items) if hasattr(value, '_fields') else tuple(items)
-
-
-def _random_inputs(rng, n):
-    """Inputs of every size, some that the scalar laws meet only in a broken run: thrust that
-    the clamps cut to zero, tilts past the limits, NaN estimates."""
-    def vec(scale):
-        return tuple(rng.normal(0.0, scale, n) for _ in range(3))
-    axis = rng.normal(0.0, 0.3, (3, n))
-    axis[2] += 1.0
-    axis /= np.sqrt((axis * axis).sum(axis=0))
-    angles = rng.uniform(-0.5, 0.5, (3, n))
-    angles[2] *= 12.0
-    meas = Measurement(vec(2.0), vec(3.0), tuple(angles), vec(4.0), vec(4.0), tuple(axis),
-                       tuple(rng.normal(0.0, 1.0, n) for _ in range(9)))
-    ref = ReferenceSample(*vec(2.0), *vec(3.0), *vec(20.0), rng.uniform(-4, 4, n),
-                          rng.normal(0, 1, n))
-    dist = vec(10.0)
-    dist[0][::7] = np.nan
-    setpoint = AttitudeSetpoint(*tuple(rng.uniform(-4.0, 4.0, (3, n))), rng.uniform(0, 20, n))
-    return meas, ref, dist, setpoint
-
-
 def test_extreme_inputs_match_scalar():
-    """Random inputs, NaN and clamps included: exact equality per case (NaN as NaN)."""
+    """Random inputs, NaN and clamps included: bit-for-bit equality per case."""
     rng = np.random.default_rng(3)
     n = 64
-    params = []
-    for b in range(n):
-        p = dict(node_parameters('position_controller', {}))
-        p.update(mass=float(rng.uniform(0.5, 1.5)), max_tilt=float(rng.uniform(0.05, 1.2)),
-                 min_thrust=float(rng.choice([0.0, 2.0])), max_thrust=float(rng.uniform(5, 25)))
-        params.append(p)
+    params = [dict(node_parameters('position_controller', {}), mass=float(rng.uniform(0.5, 1.5)),
+                   max_tilt=float(rng.uniform(0.05, 1.2)), min_thrust=float(rng.choice([0, 2])),
+                   max_thrust=float(rng.uniform(5, 25))) for _ in range(n)]
     aparams = [node_parameters('attitude_controller', {'inertia_xx': float(rng.uniform(3e-3,
                1e-2))}) for _ in range(n)]
     law, alaw = BatchedEsoMpcPositionLaw(params), BatchedEsoMpcAttitudeLaw(aparams)
     scalars = [EsoMpcPositionLaw(p) for p in params]
     ascalars = [EsoMpcAttitudeLaw(p) for p in aparams]
-    exact = True
     level = clamped = 0
-    for _ in range(20):
-        meas, ref, dist, setpoint = _random_inputs(rng, n)
-        got = np.stack(law.step(meas, ref, dist))
-        acmd = alaw.step(meas, setpoint, dist)
-        agot = np.stack([*acmd.control, *acmd.virtual])
-        for b in range(n):
-            args = (_case(meas, b), tuple(float(d[b]) for d in dist))
-            want = np.array(scalars[b].step(args[0], _case(ref, b), args[1]))
-            w = ascalars[b].step(args[0], _case(setpoint, b), args[1])
-            awant = np.array([*w.control, *w.virtual])
-            exact &= bool((bits(got[:, b]) == bits(want)).all())
-            level += want[3] == 0.0
-            clamped += abs(want[0]) == params[b]['max_tilt']
-            np.testing.assert_array_equal(got[:, b], want)       # NaN equals NaN here
-            assert (bits(agot[:, b]) == bits(awant)).all()
+    for k in range(20):
+        meas, ref, setpoint, dist = random_inputs(rng, n)
+        want = step_scalars(scalars, meas, ref, dist)
+        assert_bits(batched_out(law.step(meas, ref, dist)), want, f'position step {k}')
+        awant = step_scalars(ascalars, meas, setpoint, dist)
+        assert_bits(batched_out(alaw.step(meas, setpoint, dist)), awant, f'attitude step {k}')
+        level += int((want[3] == 0.0).sum())
+        clamped += int((np.abs(want[0]) == law.max_tilt).sum())
     # the thrust <= 0 branch (level attitude) and the tilt clamp occurred; NaN estimates
     # made NaN outputs, which are the same bits as well
     assert level > 20 and clamped > 20
-    assert exact
 
 
 def test_batched_first_move_equals_linear_mpc():

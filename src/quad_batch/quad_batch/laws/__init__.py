@@ -8,13 +8,15 @@ aside, see the tests).  Keys are the scalar registry names.
 """
 from __future__ import annotations
 
-from . import eso_mpc
+from . import eso_mpc, pid
 
 BATCHED_POSITION_LAWS: dict[str, type] = {
     'eso_mpc': eso_mpc.BatchedEsoMpcPositionLaw,
+    'pid': pid.BatchedPidPositionLaw,
 }
 BATCHED_ATTITUDE_LAWS: dict[str, type] = {
     'eso_mpc': eso_mpc.BatchedEsoMpcAttitudeLaw,
+    'pid': pid.BatchedPidAttitudeLaw,
 }
 
 __all__ = ['BATCHED_ATTITUDE_LAWS', 'BATCHED_POSITION_LAWS']

@@ -8,17 +8,19 @@ aside, see the tests).  Keys are the scalar registry names.
 """
 from __future__ import annotations
 
-from . import eso_mpc, pid, se3
+from . import eso_mpc, indi, pid, se3
 
 BATCHED_POSITION_LAWS: dict[str, type] = {
     'eso_mpc': eso_mpc.BatchedEsoMpcPositionLaw,
     'pid': pid.BatchedPidPositionLaw,
     'se3': se3.BatchedSE3PositionLaw,
+    'indi': indi.BatchedIndiPositionLaw,
 }
 BATCHED_ATTITUDE_LAWS: dict[str, type] = {
     'eso_mpc': eso_mpc.BatchedEsoMpcAttitudeLaw,
     'pid': pid.BatchedPidAttitudeLaw,
     'se3': se3.BatchedSE3AttitudeLaw,
+    'indi': indi.BatchedIndiAttitudeLaw,
 }
 
 __all__ = ['BATCHED_ATTITUDE_LAWS', 'BATCHED_POSITION_LAWS']

@@ -129,6 +129,11 @@ def _flat_out(out: Any) -> tuple[float, ...]:
     return (*out.control, *out.virtual)      # AttitudeCommand
 
 
+def _batch_flat(inputs: tuple) -> np.ndarray:
+    meas, command, dist = inputs
+    return np.stack([*_flat_meas(meas), *command, *dist])
+
+
 def batched_out(out: Any) -> np.ndarray:
     """A batched law's output as an (n, B) array, the fields in the scalar's order."""
     return np.stack([np.asarray(v, dtype=float) for v in _flat_out(out)])
@@ -209,10 +214,16 @@ def compare(law: Any, rep: Replay, transcendental: Sequence[int] = (),
     if not exact:
         loose[list(transcendental)] = True
     worst = 0.0
+    last: tuple[Any, np.ndarray] | None = None
     for k in range(rep.steps):
         if before_step is not None:
             before_step(k, law)
-        got = batched_out(law.step(*rep.inputs(k)))
+        inputs = rep.inputs(k)
+        out = law.step(*inputs)
+        assert (bits(_batch_flat(inputs)) == bits(_batch_flat(rep.inputs(k)))).all(), \
+            f'step {k}: the law modified its inputs'
+        got = batched_out(out)
+        out_copy = got.copy()
         want = rep.out[k]
         assert got.shape == want.shape
         diff = np.abs(got - want)
@@ -227,6 +238,11 @@ def compare(law: Any, rep: Replay, transcendental: Sequence[int] = (),
             raise AssertionError(f'step {k}, output field {f}, case {b}: batched '
                                  f'{got[f, b]!r}, scalar {want[f, b]!r} '
                                  f'({int((~ok).sum())} values differ)')
+        if last is not None:
+            # what the law returned a step earlier is the caller's: not reused as a buffer
+            assert (bits(batched_out(last[0])) == bits(last[1])).all(), \
+                f'step {k}: the law overwrote its output of step {k - 1}'
+        last = (out, out_copy)
     return worst
 
 

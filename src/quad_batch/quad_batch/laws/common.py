@@ -4,7 +4,10 @@ and the paper's equations (``quad_control.equations``) on (B,) or (n, B) float64
 Every function performs the IEEE operations of its scalar model in the same order, so the
 results are bit for bit the scalar ones wherever only ``+ - * /`` and ``sqrt`` are involved.
 Python's conditionals (``lo if lo > x else x``, ``min``, ``max``) become a comparison and a
-``np.where`` with the same comparison, which keeps their NaN and signed-zero behaviour.
+``np.where`` with the same comparison, which keeps their NaN and signed-zero behaviour, or,
+where the bounds cannot be zero, numpy's ``maximum``/``minimum`` (``clamp_nonzero``).
+A (3, B) array is made from three (B,) arrays with ``np.array((a, b, c))`` (a copy; a third
+of ``np.stack``'s cost).
 """
 from __future__ import annotations
 
@@ -39,55 +42,6 @@ def columns(params: Params, name: str, n: int) -> np.ndarray:
     if any(len(r) != n for r in rows):
         raise ValueError(f'parameter {name!r}: expected {n} values per case')
     return np.ascontiguousarray(np.array(rows, dtype=float).T)
-
-
-def flags(params: Params, name: str) -> np.ndarray:
-    """Boolean parameter ``name`` of every case, shape (B,)."""
-    return np.array([bool(p[name]) for p in params], dtype=bool)
-
-
-def same_value(params: Params, name: str) -> Any:
-    """A parameter that must be equal in every case of a batch (refused otherwise)."""
-    values = {p[name] for p in params}
-    if len(values) != 1:
-        raise ValueError(f'parameter {name!r} must be the same in every case of a batch, '
-                         f'got {sorted(values, key=repr)}')
-    return next(iter(values))
-
-
-def stack(values: Sequence[np.ndarray]) -> np.ndarray:
-    """The (B,) arrays ``values`` as one (n, B) array (a copy)."""
-    return np.stack(values)
-
-
-def max_of(x: np.ndarray, lo: Any) -> np.ndarray:
-    """``max(x, lo)`` (builtin; ``x`` unless ``lo > x``, so a NaN ``x`` stays NaN)."""
-    return np.where(lo > x, lo, x)
-
-
-def min_of(x: np.ndarray, hi: Any) -> np.ndarray:
-    """``min(x, hi)`` (builtin; ``x`` unless ``hi < x``)."""
-    return np.where(hi < x, hi, x)
-
-
-def max_first(lo: Any, x: np.ndarray) -> np.ndarray:
-    """``max(lo, x)`` (builtin; ``lo`` unless ``x > lo``, so a NaN ``x`` gives ``lo``)."""
-    return np.where(x > lo, x, lo)
-
-
-def min_first(hi: Any, x: np.ndarray) -> np.ndarray:
-    """``min(hi, x)`` (builtin; ``hi`` unless ``x < hi``, so a NaN ``x`` gives ``hi``)."""
-    return np.where(x < hi, x, hi)
-
-
-def clip(v: np.ndarray, lo: Any, hi: Any) -> np.ndarray:
-    """``lo if v < lo else (hi if v > hi else v)`` (the laws' ``_clip``; NaN stays NaN)."""
-    return np.where(v < lo, lo, np.where(v > hi, hi, v))
-
-
-def clip_unit(v: np.ndarray) -> np.ndarray:
-    """``quad_control.equations.clip_unit``: ``-1 if v < -1 else (1 if v > 1 else v)``."""
-    return clip(v, -1.0, 1.0)
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:

@@ -84,8 +84,8 @@ class BatchedIndiPositionLaw:
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
         """``IndiPositionLaw.step`` per case."""
-        vel = np.stack(meas.velocity)
-        b3 = np.stack(meas.thrust_axis)
+        vel = np.array(meas.velocity)
+        b3 = np.array(meas.thrust_axis)
         if not self._started:
             self._started = True
             a_f, t_f = self.accel_filter.output, self.thrust_filter.output
@@ -98,14 +98,14 @@ class BatchedIndiPositionLaw:
             mean_axis = self._axis + b3
             mean_axis *= h
             t_f = self.thrust_filter.step(mean_axis)
-        pos = np.stack(meas.position)
+        pos = np.array(meas.position)
         # a_cmd = a_ref + kp (p_ref - p) + kd (v_ref - v), left to right
-        p_ref = np.stack((ref.x, ref.y, ref.z))
+        p_ref = np.array((ref.x, ref.y, ref.z))
         p_ref -= pos
         p_ref *= self.kp
-        a_cmd = np.stack((ref.ax, ref.ay, ref.az))
+        a_cmd = np.array((ref.ax, ref.ay, ref.az))
         a_cmd += p_ref
-        v_ref = np.stack((ref.vx, ref.vy, ref.vz))
+        v_ref = np.array((ref.vx, ref.vy, ref.vz))
         v_ref -= vel
         v_ref *= self.kd
         a_cmd += v_ref
@@ -130,7 +130,8 @@ class BatchedIndiPositionLaw:
                 b3_d[2, zero] = 1.0
             b3_d = limit_tilt(b3_d, self.max_tilt, self._sin_max, self._cos_max)
             roll, pitch = roll_pitch_from_axis(b3_d, ref.yaw)
-        self._velocity, self._axis, self._thrust = vel, b3, thrust
+        # the returned thrust belongs to the caller: keep a copy as the state
+        self._velocity, self._axis, self._thrust = vel, b3, thrust.copy()
         return AttitudeSetpoint(roll, pitch, ref.yaw, thrust)
 
 
@@ -213,7 +214,7 @@ class BatchedIndiAttitudeLaw:
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:
         """``IndiAttitudeLaw.step`` per case."""
-        eta = np.stack(meas.body_rates)
+        eta = np.array(meas.body_rates)
         if not self._started:
             self._started = True
             alpha_f, tau_f = self.rate_filter.output, self.torque_filter.output
@@ -223,8 +224,8 @@ class BatchedIndiAttitudeLaw:
             diff *= inv_dt
             alpha_f = self.rate_filter.step(diff)
             tau_f = self.torque_filter.step(self._applied)
-        err = np.stack((setpoint[0], setpoint[1], setpoint[2]))
-        err -= np.stack(meas.euler)
+        err = np.array((setpoint[0], setpoint[1], setpoint[2]))
+        err -= np.array(meas.euler)
         err = wrap_angle(err)
         # alpha_cmd = k_att wrap(sp - angle) - k_rate eta;  tau = tau_f + I (alpha_cmd - alpha_f)
         err *= self.k_att
@@ -235,6 +236,7 @@ class BatchedIndiAttitudeLaw:
         thrust = setpoint[3]
         with np.errstate(invalid='ignore', divide='ignore'):
             applied = self._applied_torque(thrust, tau)
-        self._rates, self._applied = eta, applied
+        # the returned torque belongs to the caller: keep a copy as the state
+        self._rates, self._applied = eta, (tau.copy() if applied is tau else applied)
         virtual = virtual_from_torques(tau, meas.euler_rates, self.inertia)
         return AttitudeCommand(ControlInput(thrust, *as_tuple(tau)), as_tuple(virtual))

@@ -39,7 +39,7 @@ def _select(flag: np.ndarray, d: Vec3) -> np.ndarray | None:
     no case uses it (subtracting +0.0 changes no float, so it is skipped)."""
     if not flag.any():
         return None
-    out = np.stack(d)
+    out = np.array(d)
     if not flag.all():
         out[:, ~flag] = 0.0
     return out
@@ -77,11 +77,11 @@ class BatchedSE3PositionLaw:
         """``SE3PositionLaw.step`` per case."""
         m = self.mass
         pos, vel = meas.position, meas.velocity
-        e = np.stack(pos)
+        e = np.array(pos)
         e[0] -= ref.x
         e[1] -= ref.y
         e[2] -= ref.z
-        ev = np.stack(vel)
+        ev = np.array(vel)
         ev[0] -= ref.vx
         ev[1] -= ref.vy
         ev[2] -= ref.vz
@@ -147,7 +147,7 @@ class BatchedSE3AttitudeLaw:
         """``SE3AttitudeLaw.step`` per case."""
         r_d = rotation_from_euler(setpoint[0], setpoint[1], setpoint[2])
         r = as_matrix(meas.rotation)
-        eta = np.stack(meas.body_rates)
+        eta = np.array(meas.body_rates)
         e_r = attitude_error(r_d, r)
         e_w = angular_velocity_error(eta, r, r_d)
         inertia = self.inertia.diag

@@ -35,7 +35,7 @@ def rotation_from_euler(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) ->
 
 def as_matrix(r: Sequence[np.ndarray]) -> np.ndarray:
     """A row-major 9-tuple of (B,) arrays as a (3, 3, B) array."""
-    return np.stack(r).reshape(3, 3, -1)
+    return np.array(r).reshape(3, 3, -1)
 
 
 #: (i, j) of the entries of R_d^T R that e_R uses: (2,1), (1,2), (0,2), (2,0), (1,0), (0,1)

@@ -10,7 +10,6 @@ compared with the scalar ones at every step.
 """
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 from typing import Any, Callable, NamedTuple, Sequence
 
@@ -174,45 +173,17 @@ def replay(runs: Sequence[Run], loop: str) -> Replay:
 
 
 # --- comparison ----------------------------------------------------------------------------
-@lru_cache(maxsize=None)
-def numpy_matches_math() -> bool:
-    """Whether numpy's float64 sin, cos, tan, arcsin and arctan2 return the math module's
-    floats on this machine (numpy calls the C library's functions unless it was built with a
-    SIMD library such as SVML on AVX-512 CPUs, which may differ by an ulp)."""
-    rng = np.random.default_rng(7)
-    x = np.concatenate([rng.uniform(-4.0, 4.0, 20000), rng.normal(0.0, 1e-2, 5000)])
-    y = rng.uniform(-1.0, 1.0, x.size)
-    u = np.clip(x / 4.0, -1.0, 1.0)
-    pairs = ((np.sin, math.sin, (x,)), (np.cos, math.cos, (x,)), (np.tan, math.tan, (x,)),
-             (np.arcsin, math.asin, (u,)), (np.arctan2, math.atan2, (x, y)))
-    for npf, mf, args in pairs:
-        ref = np.array([mf(*a) for a in zip(*(v.tolist() for v in args))])
-        if not np.array_equal(npf(*args), ref):
-            return False
-    return True
-
-
-#: Tolerance on outputs computed through sin, cos, tan, asin or atan2 where numpy's differ
-#: from the math module's (not the case where these tests were written): an ulp (2.2e-16
-#: relative) of an angle, times the laws' gains (at most ~1e3 in the attitude loops) and
-#: through at most a few steps of filter state, stays below 1e-12.
-TRANSCENDENTAL_TOLERANCE = 1e-12
-
-
 def bits(a: np.ndarray) -> np.ndarray:
     """The float64 bit patterns (NaN payloads and the sign of zero count)."""
     return np.ascontiguousarray(a, dtype=float).view(np.int64)
 
 
-def compare(law: Any, rep: Replay, transcendental: Sequence[int] = (),
+def compare(law: Any, rep: Replay,
             before_step: Callable[[int, Any], None] | None = None) -> float:
-    """Step ``law`` through ``rep``; assert every output equals the scalar's, bit for bit,
-    except the output fields ``transcendental`` where numpy's transcendentals are not the math
-    module's (then within TRANSCENDENTAL_TOLERANCE).  Returns the largest |difference|."""
-    exact = numpy_matches_math()
-    loose = np.zeros(rep.out.shape[1], dtype=bool)
-    if not exact:
-        loose[list(transcendental)] = True
+    """Step ``law`` through ``rep``; assert every output equals the scalar's bit for bit
+    (NaN payloads and the sign of zero included; the batched laws take sin, cos, arcsin and
+    arctan2 from ``quad_batch.laws.transcendental``, the math module's floats on every CPU).
+    Returns the largest |difference| (0.0)."""
     worst = 0.0
     last: tuple[Any, np.ndarray] | None = None
     for k in range(rep.steps):
@@ -230,14 +201,7 @@ def compare(law: Any, rep: Replay, transcendental: Sequence[int] = (),
         finite = np.isfinite(diff)
         if finite.any():
             worst = max(worst, float(diff[finite].max()))
-        same = bits(got) == bits(want)
-        ok = same | (loose[:, None] & (diff <= TRANSCENDENTAL_TOLERANCE * np.maximum(
-            1.0, np.abs(want))))
-        if not ok.all():
-            f, b = np.argwhere(~ok)[0]
-            raise AssertionError(f'step {k}, output field {f}, case {b}: batched '
-                                 f'{got[f, b]!r}, scalar {want[f, b]!r} '
-                                 f'({int((~ok).sum())} values differ)')
+        assert_bits(got, want, f'step {k}, (output field, case)')
         if last is not None:
             # what the law returned a step earlier is the caller's: not reused as a buffer
             assert (bits(batched_out(last[0])) == bits(last[1])).all(), \

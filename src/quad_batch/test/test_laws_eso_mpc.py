@@ -1,10 +1,10 @@
 """The batched eso_mpc laws against the scalar ones, step by step, on recorded closed loops.
 
-Tolerance: none.  Every output is compared bit for bit (sign of zero included) with the
-scalar law's, except the reference roll and pitch where numpy's sin, cos and arcsin are not
-the math module's on the machine running the tests (``batch_law_runs.numpy_matches_math``;
-then 1e-12, see ``TRANSCENDENTAL_TOLERANCE``).  The attitude law has no transcendental
-(``wrap_angle`` is a ``fmod``) and is always compared bit for bit.
+Tolerance: none.  Every output of every step is compared bit for bit with the scalar law's
+(NaN payloads and the sign of zero included): the batched laws do the scalar's IEEE
+operations in its order and take sin, cos, arcsin and arctan2 from
+``quad_batch.laws.transcendental`` (the math module's floats on every CPU;
+test_laws_transcendental checks the fallback used where numpy's differ).
 """
 from __future__ import annotations
 
@@ -78,7 +78,7 @@ def test_position_law_matches_scalar_on_closed_loops(runs):
     assert (rep.out[:, 3, 3] == 7.45).sum() > 10
     assert (np.abs(rep.out[:, 0:2, 2]) == 0.015).sum() > 10
     law = BatchedEsoMpcPositionLaw(rep.params)
-    compare(law, rep, transcendental=(0, 1))
+    compare(law, rep)
 
 
 def test_attitude_law_matches_scalar_on_closed_loops(runs):

@@ -1,10 +1,10 @@
-"""The batched indi laws and filters against the scalar ones, step by step, on recorded
-closed loops.
+"""The batched indi laws and filters against the scalar ones, on recorded closed loops.
 
-Tolerance: none, bit for bit, except the set-point roll and pitch (sin, cos, arcsin,
-arctan2) where numpy's transcendentals are not the math module's on the machine running the
-tests (then 1e-12, ``batch_law_runs.TRANSCENDENTAL_TOLERANCE``).  The attitude law has no
-transcendental, the position law's thrust neither (its filters feed back only the thrust).
+Tolerance: none.  Every output of every step is compared bit for bit with the scalar law's
+(NaN payloads and the sign of zero included): the batched laws do the scalar's IEEE
+operations in its order and take sin, cos, arcsin and arctan2 from
+``quad_batch.laws.transcendental`` (the math module's floats on every CPU;
+test_laws_transcendental checks the fallback used where numpy's differ).
 """
 from __future__ import annotations
 
@@ -16,7 +16,6 @@ from batch_law_runs import (
     batched_out,
     compare,
     fly_all,
-    numpy_matches_math,
     random_inputs,
     replay,
     step_scalars,
@@ -58,7 +57,7 @@ def test_position_law_matches_scalar_on_closed_loops():
     assert (rep.out[:, 3, 2] == 7.4).sum() > 10                  # thrust clamp
     tilt = np.hypot(np.tan(rep.out[:, 0, 1]), np.tan(rep.out[:, 1, 1]))
     assert (tilt > 0.025).sum() > 10                             # limit_tilt's branch
-    compare(BatchedIndiPositionLaw(rep.params), rep, transcendental=(0, 1))
+    compare(BatchedIndiPositionLaw(rep.params), rep)
 
 
 def test_attitude_law_matches_scalar_on_closed_loops():
@@ -89,10 +88,7 @@ def test_update_takes_new_gains_and_keeps_the_filters():
             meas, command, dist = rep.inputs(k)
             got = batched_out(law.step(meas, command, dist))
             want = step_scalars(scalars, meas, command, dist)
-            if numpy_matches_math():
-                assert_bits(got, want, f'{loop} step {k}')
-            else:
-                np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+            assert_bits(got, want, f'{loop} step {k}')
 
 
 def test_filter_matches_scalar():
@@ -113,9 +109,6 @@ def test_filter_matches_scalar():
 
 
 def test_extreme_inputs_match_scalar():
-    if not numpy_matches_math():
-        import pytest
-        pytest.skip("numpy's transcendentals are not the math module's here")
     rng = np.random.default_rng(17)
     n = 48
     params = [dict(node_parameters('position_controller', {}), mass=float(rng.uniform(0.5, 1.5)),

@@ -1,8 +1,10 @@
 """The batched pid laws against the scalar ones, step by step, on recorded closed loops.
 
-Tolerance: none, bit for bit, except the reference roll and pitch where numpy's sin, cos and
-arcsin are not the math module's on the machine running the tests (then 1e-12, see
-``batch_law_runs.TRANSCENDENTAL_TOLERANCE``).  The attitude law has no transcendental.
+Tolerance: none.  Every output of every step is compared bit for bit with the scalar law's
+(NaN payloads and the sign of zero included): the batched laws do the scalar's IEEE
+operations in its order and take sin, cos, arcsin and arctan2 from
+``quad_batch.laws.transcendental`` (the math module's floats on every CPU;
+test_laws_transcendental checks the fallback used where numpy's differ).
 """
 from __future__ import annotations
 
@@ -52,7 +54,7 @@ def test_position_law_matches_scalar_on_closed_loops():
     assert np.abs(rep.disturbance[:, :, 1]).max() > 0.1 and not rep.disturbance[:, :, 0].any()
     assert (np.abs(rep.out[:, 0:2, 2]) == 0.02).sum() > 10       # tilt clamp
     assert (rep.out[:, 3, 3] == 7.4).sum() > 10                  # thrust clamp
-    compare(BatchedPidPositionLaw(rep.params), rep, transcendental=(0, 1))
+    compare(BatchedPidPositionLaw(rep.params), rep)
 
 
 def test_attitude_law_matches_scalar_on_closed_loops():

@@ -1,9 +1,10 @@
 """The batched se3 laws against the scalar ones, step by step, on recorded closed loops.
 
-Tolerance: none, bit for bit, except the outputs that pass through sin, cos, arcsin or
-arctan2 (the set-point angles; the torques, through R_d) where numpy's are not the math
-module's on the machine running the tests (then 1e-12, see
-``batch_law_runs.TRANSCENDENTAL_TOLERANCE``).  The thrust never does.
+Tolerance: none.  Every output of every step is compared bit for bit with the scalar law's
+(NaN payloads and the sign of zero included): the batched laws do the scalar's IEEE
+operations in its order and take sin, cos, arcsin and arctan2 from
+``quad_batch.laws.transcendental`` (the math module's floats on every CPU;
+test_laws_transcendental checks the fallback used where numpy's differ).
 """
 from __future__ import annotations
 
@@ -15,7 +16,6 @@ from batch_law_runs import (
     batched_out,
     compare,
     fly_all,
-    numpy_matches_math,
     random_inputs,
     replay,
     step_scalars,
@@ -58,7 +58,7 @@ def test_position_law_matches_scalar_on_closed_loops():
     law = BatchedSE3PositionLaw(rep.params)
     assert law.use_disturbance.tolist() == [False, True, False, True, False]
     hit = []
-    compare(law, rep, transcendental=(0, 1, 2),
+    compare(law, rep,
             before_step=lambda k, law: hit.append(np.abs(law._integral[:, 2]).max()))
     assert max(hit) == 0.02                                      # the integral clamp
     assert (rep.out[:, 3, 3] == 7.4).sum() > 10                  # the thrust clamp
@@ -70,7 +70,7 @@ def test_attitude_law_matches_scalar_on_closed_loops():
     rep = replay(_runs('attitude'), 'attitude')
     assert rep.out.shape[2] == 5
     assert np.abs(rep.disturbance[:, :, 1]).max() > 0.1
-    compare(BatchedSE3AttitudeLaw(rep.params), rep, transcendental=range(1, 7))
+    compare(BatchedSE3AttitudeLaw(rep.params), rep)
 
 
 def test_update_takes_new_gains_and_keeps_the_integral():
@@ -89,16 +89,10 @@ def test_update_takes_new_gains_and_keeps_the_integral():
             meas, command, dist = rep.inputs(k)
             got = batched_out(law.step(meas, command, dist))
             want = step_scalars(scalars, meas, command, dist)
-            if numpy_matches_math():
-                assert_bits(got, want, f'{loop} step {k}')
-            else:
-                np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+            assert_bits(got, want, f'{loop} step {k}')
 
 
 def test_extreme_inputs_match_scalar():
-    if not numpy_matches_math():
-        import pytest
-        pytest.skip("numpy's transcendentals are not the math module's here")
     rng = np.random.default_rng(13)
     n = 48
     params = [dict(node_parameters('position_controller', {}), mass=float(rng.uniform(0.5, 1.5)),

@@ -1,21 +1,14 @@
 """The batched rotation helpers (quad_batch.laws.so3) against quad_control.so3, bit for bit,
-on random and edge-case inputs (straight-down and vertical axes, zero and NaN components).
-
-Skipped where numpy's sin, cos, arcsin or arctan2 are not the math module's (then the
-closed-loop tests of the laws check the helpers within their tolerance)."""
+on random and edge-case inputs (straight-down and vertical axes, zero and NaN components)."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pytest
-from batch_law_runs import assert_bits, numpy_matches_math
+from batch_law_runs import assert_bits
 from quad_batch.laws import so3 as bso3
 
 from quad_control import so3
-
-pytestmark = pytest.mark.skipif(not numpy_matches_math(),
-                                reason="numpy's transcendentals are not the math module's")
 
 
 def _axes(rng, n):

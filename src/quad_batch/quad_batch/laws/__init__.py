@@ -1,10 +1,17 @@
 """Batched mirrors of the scalar position and attitude laws (``quad_control.laws``).
 
 A batched class is built from one host-node parameter mapping per case (what the scalar
-``cls(params)`` gets) and steps B cases at once: ``step`` takes the scalar step's named
-tuples with every float replaced by a float64 array of shape (B,) and returns the scalar's
-named tuple of (B,) arrays, bit for bit the scalar law's results (numpy's transcendentals
-aside, see the tests).  Keys are the scalar registry names.
+``cls(params)`` gets; cases may differ in every number, horizons included) and steps B cases
+at once: ``step`` takes the scalar step's named tuples with every float replaced by a float64
+array of shape (B,) and returns the scalar's named tuple of (B,) arrays, bit for bit the
+scalar law's floats: the same IEEE operations in the same order, the scalar's clamps with
+their NaN and signed-zero behaviour, and sin, cos, arcsin, arctan2 from ``transcendental``
+(the math module's floats on every CPU).  ``update(params_list)`` mirrors ``update``.
+
+A step modifies none of its input arrays and never reuses the arrays it returned; fields the
+scalar passes through (the reference yaw, the set-point thrust) are the input arrays
+themselves.  The cases of a batch start together (indi: the first step is every case's
+first).  ``mpc_solver: osqp`` stays scalar (refused).  Keys are the scalar registry names.
 """
 from __future__ import annotations
 

@@ -16,6 +16,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from . import transcendental as tx
+
 Params = Sequence[Mapping[str, Any]]
 
 #: ``quad_common.rotations.wrap_angle``'s constants (the same floats)
@@ -80,17 +82,17 @@ def reference_angles(ux: np.ndarray, uy: np.ndarray, yaw: np.ndarray, max_tilt: 
     """``quad_control.equations.reference_angles`` (eq 25) per case: a new (2, B) array of
     roll and pitch.  ``max_tilt`` must be positive (the parameter is at least 0.01), so the
     clamps are ``clamp_nonzero``s, as is ``clip_unit``."""
-    s, c = np.sin(yaw), np.cos(yaw)
+    s, c = tx.sin(yaw), tx.cos(yaw)
     out = np.empty((2, ux.shape[0]))
     arg = np.multiply(ux, s)
     arg -= uy * c
     clamp_nonzero(arg, -1.0, 1.0, out=arg)
-    np.arcsin(arg, out=out[0])
+    tx.arcsin(arg, out=out[0])
     np.multiply(ux, c, out=arg)
     arg += uy * s
-    arg /= np.cos(out[0])
+    arg /= tx.cos(out[0])
     clamp_nonzero(arg, -1.0, 1.0, out=arg)
-    np.arcsin(arg, out=out[1])
+    tx.arcsin(arg, out=out[1])
     return clamp_nonzero(out, neg_max_tilt, max_tilt, out=out)
 
 

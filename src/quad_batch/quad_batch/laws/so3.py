@@ -13,12 +13,14 @@ from typing import Sequence
 
 import numpy as np
 
+from . import transcendental as tx
+
 
 def rotation_from_euler(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     """``so3.rotation_from_euler``: ``Rz(yaw) Ry(pitch) Rx(roll)`` as (3, 3, B)."""
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cy, sy = np.cos(yaw), np.sin(yaw)
+    cr, sr = tx.cos(roll), tx.sin(roll)
+    cp, sp = tx.cos(pitch), tx.sin(pitch)
+    cy, sy = tx.cos(yaw), tx.sin(yaw)
     out = np.empty((3, 3, roll.shape[0]))
     cysp, sysp = cy * sp, sy * sp
     np.multiply(cy, cp, out=out[0, 0])
@@ -71,7 +73,7 @@ def limit_tilt(b3: np.ndarray, max_tilt: np.ndarray, sin_max: np.ndarray, cos_ma
     """``so3.limit_tilt`` of (3, B) unit vectors; ``sin_max``, ``cos_max`` are
     ``math.sin(max_tilt)``, ``math.cos(max_tilt)`` per case (what the scalar computes)."""
     horizontal = np.sqrt(b3[0] * b3[0] + b3[1] * b3[1])
-    keep = np.arctan2(horizontal, b3[2]) <= max_tilt
+    keep = tx.arctan2(horizontal, b3[2]) <= max_tilt
     out = np.empty_like(b3)
     with np.errstate(divide='ignore', invalid='ignore'):
         s = sin_max / horizontal
@@ -97,7 +99,7 @@ def desired_rotation_euler(b3: np.ndarray, yaw: np.ndarray
     """``so3.euler_from_rotation(so3.desired_rotation(b3, yaw))``: the ZYX angles of
     ``R_d = [b2 x b3, b2, b3]``, ``b2 = b3 x b1c / |b3 x b1c|`` (only the entries the angles
     read are formed; each is the scalar's expression)."""
-    c, s = np.cos(yaw), np.sin(yaw)
+    c, s = tx.cos(yaw), tx.sin(yaw)
     b2 = np.empty_like(b3)
     np.subtract(b3[1] * 0.0, b3[2] * s, out=b2[0])    # cross(b3, (c, s, 0.0))
     np.subtract(b3[2] * c, b3[0] * 0.0, out=b2[1])
@@ -110,19 +112,19 @@ def desired_rotation_euler(b3: np.ndarray, yaw: np.ndarray
     b1x = b2[1] * b3[2] - b2[2] * b3[1]                 # cross(b2, b3)
     b1y = b2[2] * b3[0] - b2[0] * b3[2]
     b1z = b2[0] * b3[1] - b2[1] * b3[0]
-    roll = np.arctan2(b2[2], b3[2])                     # atan2(r21, r22)
+    roll = tx.arctan2(b2[2], b3[2])                     # atan2(r21, r22)
     np.negative(b1z, out=b1z)
-    pitch = np.arcsin(np.fmax(-1.0, np.fmin(1.0, b1z)))  # asin(max(-1, min(1, -r20)))
-    yaw_d = np.arctan2(b1y, b1x)                         # atan2(r10, r00)
+    pitch = tx.arcsin(np.fmax(-1.0, np.fmin(1.0, b1z)))  # asin(max(-1, min(1, -r20)))
+    yaw_d = tx.arctan2(b1y, b1x)                         # atan2(r10, r00)
     return roll, pitch, yaw_d
 
 
 def roll_pitch_from_axis(b3: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``so3.roll_pitch_from_axis`` of (3, B) unit vectors at ``yaw``."""
-    s, c = np.sin(yaw), np.cos(yaw)
+    s, c = tx.sin(yaw), tx.cos(yaw)
     arg = b3[0] * s
     arg -= b3[1] * c
-    roll = np.arcsin(np.fmax(-1.0, np.fmin(1.0, arg)))
+    roll = tx.arcsin(np.fmax(-1.0, np.fmin(1.0, arg)))
     arg = b3[0] * c
     arg += b3[1] * s
-    return roll, np.arctan2(arg, b3[2])
+    return roll, tx.arctan2(arg, b3[2])

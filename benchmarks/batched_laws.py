@@ -5,6 +5,7 @@ and stepped on hover-like inputs with small random perturbations; the best of th
 of the mean step time is reported.  The scalar law's step on one case is timed beside it.
 
     .venv/bin/python benchmarks/batched_laws.py [--cases 1024] [--steps 300] [--repeats 5]
+        [--math-fallback]
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import time
 from typing import Any
 
 import numpy as np
-from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
+from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS, transcendental
 
 from quad_common.graph import node_parameters
 from quad_common.measurement import Measurement
@@ -66,7 +67,15 @@ def main() -> None:
     ap.add_argument('--cases', type=int, default=1024)
     ap.add_argument('--steps', type=int, default=300)
     ap.add_argument('--repeats', type=int, default=5)
+    ap.add_argument('--math-fallback', action='store_true',
+                    help="force the math module's sin/cos/arcsin/arctan2 per element (what "
+                         "the laws use where numpy's differ, e.g. on AVX-512 CPUs)")
     args = ap.parse_args()
+    if args.math_fallback:
+        for name, fn in transcendental.ELEMENTWISE.items():
+            setattr(transcendental, name, fn)
+    print(f'numpy is math: {transcendental.NUMPY_IS_MATH}; '
+          f'math fallback forced: {args.math_fallback}')
     rng = np.random.default_rng(1)
     n = args.cases
     meas, ref, setpoint, dist = _inputs(rng, n)

@@ -21,18 +21,19 @@ from quad_batch.laws.se3 import BatchedSE3AttitudeLaw, BatchedSE3PositionLaw
 
 def _arguments(rng):
     x = np.concatenate([rng.uniform(-7.0, 7.0, 3000), rng.normal(0.0, 1e-3, 500),
-                        [0.0, -0.0, math.pi, -math.pi, 1e-300, -1e-300, 1e6]])
+                        [0.0, -0.0, math.pi, -math.pi, 1e-300, -1e-300, 700.0]])
     return x, np.clip(x / 7.0, -1.0, 1.0), rng.permutation(x)
 
 
-@pytest.mark.parametrize('table', ['numpy' if tx.NUMPY_IS_MATH else 'skip', 'elementwise'])
+@pytest.mark.parametrize('table', ['numpy', 'elementwise'])
 def test_functions_are_the_math_module_s(table):
-    if table == 'skip':
-        pytest.skip("numpy's functions are not the math module's here (the laws do not use "
-                    'them)')
+    """Each function the laws use (numpy's where it agreed at import) is math's."""
     funcs = tx.NUMPY_FUNCTIONS if table == 'numpy' else tx.ELEMENTWISE
     x, u, y = _arguments(np.random.default_rng(3))
-    for name, args in (('sin', (x,)), ('cos', (x,)), ('arcsin', (u,)), ('arctan2', (x, y))):
+    for name, args in (('sin', (x,)), ('cos', (x,)), ('tan', (x,)), ('arcsin', (u,)),
+                       ('arctan2', (x, y)), ('exp', (x,))):
+        if table == 'numpy' and not tx.AGREES[name]:
+            continue
         want = np.array([tx.MATH_FUNCTIONS[name](*a) for a in zip(*(v.tolist() for v in args))])
         assert_bits(funcs[name](*args), want, name)
 

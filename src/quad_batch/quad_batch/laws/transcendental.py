@@ -1,16 +1,17 @@
-"""sin, cos, arcsin and arctan2 for the batched laws: numpy's where they are the math
-module's floats, else the math module's, element by element.
+"""sin, cos, tan, arcsin, arctan2 and exp for the batched code: numpy's where they are the
+math module's floats, else the math module's, element by element (chosen per function).
 
-numpy computes float64 ``sin``, ``cos``, ``arcsin`` and ``arctan2`` with the C library's
+numpy computes these float64 functions with the C library's
 functions (as ``math`` does) unless it dispatches to a SIMD library: the x86-64 wheels carry
 Intel's SVML kernels, used on AVX-512 (Skylake-X and later) CPUs, which may differ from the C
-library by an ulp or a few (numpy's own tests allow up to 4).  ``NUMPY_IS_MATH`` is decided
-once, at import, on 25 000 arguments per function over the laws' ranges: a SIMD kernel
-differs from the C library on a good fraction of such arguments, so an agreement on all of
-them means numpy calls the C library.  Where it does not, the functions below evaluate the
-math module's function per element (``np.fromiter``; about 60 ns per element instead of 10),
-so the laws stay bit for bit the scalar ones on every CPU.  A domain error (``math.sin(inf)``,
-where the scalar law would raise) gives NaN, as numpy does.
+library by a few ulp.  ``AGREES`` is decided once per function, at import (about 10 ms), on
+5000 arguments over the laws' ranges: a different implementation is expected to differ from
+the C library on many of them (not verified on an AVX-512 machine: the one these were written
+on has none, and there numpy's functions are glibc's, bit for bit), so an agreement on all of
+them is taken to mean that numpy calls the C library.  Where it does not, the functions below
+evaluate the math module's function per element (``np.fromiter``; about 150 ns per element
+instead of 11 at B = 1024), so the laws stay bit for bit the scalar ones on every CPU.  A
+domain error (``math.sin(inf)``, where the scalar law would raise) gives NaN, as numpy does.
 """
 from __future__ import annotations
 
@@ -48,28 +49,37 @@ def _elementwise(fn: Callable[..., float]) -> Fn:
 
 
 MATH_FUNCTIONS: dict[str, Callable[..., float]] = {
-    'sin': math.sin, 'cos': math.cos, 'arcsin': math.asin, 'arctan2': math.atan2}
+    'sin': math.sin, 'cos': math.cos, 'tan': math.tan, 'arcsin': math.asin,
+    'arctan2': math.atan2, 'exp': math.exp}
 NUMPY_FUNCTIONS: dict[str, Fn] = {
-    'sin': np.sin, 'cos': np.cos, 'arcsin': np.arcsin, 'arctan2': np.arctan2}
+    'sin': np.sin, 'cos': np.cos, 'tan': np.tan, 'arcsin': np.arcsin, 'arctan2': np.arctan2,
+    'exp': np.exp}
 #: the math module's functions over arrays (what the laws use where numpy's differ)
 ELEMENTWISE: dict[str, Fn] = {k: _elementwise(f) for k, f in MATH_FUNCTIONS.items()}
 
 
-def numpy_is_math() -> bool:
-    """Whether numpy's four functions return the math module's floats here (see above)."""
+def _probe_arguments() -> dict[str, tuple[np.ndarray, ...]]:
     rng = np.random.default_rng(7)
-    x = np.concatenate([rng.uniform(-4.0, 4.0, 20000), rng.normal(0.0, 1e-2, 5000)])
+    x = np.concatenate([rng.uniform(-4.0, 4.0, 4000), rng.normal(0.0, 1e-2, 1000)])
     y = rng.uniform(-1.0, 1.0, x.size)
-    u = np.clip(x / 4.0, -1.0, 1.0)
-    for name, args in (('sin', (x,)), ('cos', (x,)), ('arcsin', (u,)), ('arctan2', (x, y))):
-        if not np.array_equal(NUMPY_FUNCTIONS[name](*args), ELEMENTWISE[name](*args)):
-            return False
-    return True
+    return {'sin': (x,), 'cos': (x,), 'tan': (x,), 'arcsin': (np.clip(x / 4.0, -1.0, 1.0),),
+            'arctan2': (x, y), 'exp': (4.0 * x,)}
 
 
-NUMPY_IS_MATH = numpy_is_math()
-_CHOSEN = NUMPY_FUNCTIONS if NUMPY_IS_MATH else ELEMENTWISE
-sin: Fn = _CHOSEN['sin']
-cos: Fn = _CHOSEN['cos']
-arcsin: Fn = _CHOSEN['arcsin']
-arctan2: Fn = _CHOSEN['arctan2']
+def numpy_agrees() -> dict[str, bool]:
+    """Per function, whether numpy's returns the math module's floats here (see above)."""
+    args = _probe_arguments()
+    return {name: bool(np.array_equal(NUMPY_FUNCTIONS[name](*args[name]),
+                                      ELEMENTWISE[name](*args[name])))
+            for name in MATH_FUNCTIONS}
+
+
+#: per function: numpy's is the math module's on this machine
+AGREES = numpy_agrees()
+NUMPY_IS_MATH = all(AGREES.values())
+sin: Fn = NUMPY_FUNCTIONS['sin'] if AGREES['sin'] else ELEMENTWISE['sin']
+cos: Fn = NUMPY_FUNCTIONS['cos'] if AGREES['cos'] else ELEMENTWISE['cos']
+tan: Fn = NUMPY_FUNCTIONS['tan'] if AGREES['tan'] else ELEMENTWISE['tan']
+arcsin: Fn = NUMPY_FUNCTIONS['arcsin'] if AGREES['arcsin'] else ELEMENTWISE['arcsin']
+arctan2: Fn = NUMPY_FUNCTIONS['arctan2'] if AGREES['arctan2'] else ELEMENTWISE['arctan2']
+exp: Fn = NUMPY_FUNCTIONS['exp'] if AGREES['exp'] else ELEMENTWISE['exp']

@@ -12,7 +12,6 @@
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
-  <test_depend>quad_bringup</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -35,8 +35,8 @@ import numpy as np
 
 
 def _params(controller: str, seed: int, duration: float) -> Any:
-    from quad_analysis.study import AERO, CONTROLLER_PRESETS, CONTROLLERS, SENSORS
     from quad_bringup import scenario
+    from quad_bringup.study_grid import AERO, CONTROLLER_PRESETS, CONTROLLERS, SENSORS
     from quad_bringup.sweep import preset_values
     presets = preset_values((*SENSORS['vio'], *AERO['drag'], *CONTROLLER_PRESETS.get(
         controller, ())))
@@ -138,7 +138,7 @@ def main(argv=None) -> int:
     ap.add_argument('--out', type=Path, default=None)
     args = ap.parse_args(argv)
     args.sizes = [int(s) for s in args.sizes.split(',')]
-    from quad_analysis.study import CONTROLLERS
+    from quad_bringup.study_grid import CONTROLLERS
     args.controller_law = CONTROLLERS[args.controller].get('position_controller', 'eso_mpc')
     rows = scaling(args) if args.mode == 'scaling' else grid(args)
     for r in rows:

@@ -14,8 +14,8 @@ import time
 from typing import Any
 
 import numpy as np
-from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS, transcendental
 
+from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS, transcendental
 from quad_common.graph import node_parameters
 from quad_common.measurement import Measurement
 from quad_common.samples import AttitudeSetpoint, ReferenceSample

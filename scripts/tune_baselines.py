@@ -34,7 +34,7 @@ Objective: the mean ``rmse_3d_after_5s`` over three runs of the paper scenario: 
 Budget: the simulation has no noise and no actuator dynamics, so higher gains always track
 better.  On each tuning run the law's ``force_effort`` (sum |U1 R e3 - m g e3|^2 dt, the budget
 of scripts/tune_pid.py) and ``moment_effort`` (sum |U2| + |U3| + |U4| dt, tests/flights.py)
-must not exceed the ESO-MPC's on the same run (``quad_analysis.study.budget_efforts``).  A run
+must not exceed the ESO-MPC's on the same run (``quad_analysis.metrics.budget_efforts``).  A run
 that fails or saturates a rotor makes the gain set infeasible (cost 20 m); one over budget costs
 10 m plus the relative excess, so that the simplex is pushed back.
 
@@ -508,7 +508,7 @@ def report(out: Path = DOC) -> Path:
         '* **Budget**: on each tuning run, `force_effort` = sum |U1 R e3 - m g e3|^2 dt (the '
         'net rotor force besides hovering; the former `scripts/tune_pid.py`\'s budget) and '
         '`moment_effort` = sum |U2| + |U3| + |U4| dt must not exceed the ESO-MPC\'s on the same '
-        'run (`quad_analysis.study.budget_efforts`; ESO-MPC: force '
+        'run (`quad_analysis.metrics.budget_efforts`; ESO-MPC: force '
         + ', '.join(f'{b["force_effort"]:.3f}' for b in budgets) + ' N^2 s, moment '
         + ', '.join(f'{b["moment_effort"]:.5f}' for b in budgets) + ' N m s on the three '
         'runs). A run that fails or saturates a rotor makes the gain set infeasible. Without '

@@ -24,10 +24,10 @@ import pytest
 
 from quad_analysis.anchor import PAPER_SEED_1
 from quad_analysis.metrics import compute_metrics, flatten
-from quad_analysis.study import AERO, CONTROLLER_PRESETS, CONTROLLERS, SENSORS, budget_efforts
 from quad_batch import engine
 from quad_bringup import loop, scenario
-from quad_bringup.sweep import _rmse_last, preset_values
+from quad_bringup.study_grid import AERO, CONTROLLER_PRESETS, CONTROLLERS, SENSORS
+from quad_bringup.sweep import preset_values
 
 SHORT = {'duration': 5.0, 'wind_start': 1.0, 'wind_end': 4.0}
 SEEDS = (1, 2, 3)
@@ -120,11 +120,8 @@ def test_mixed_batch_is_grouped():
 
 
 def _expected_metrics(params, rec):
-    flat = scenario.flat(params)
-    m = flatten(compute_metrics(rec, flat))
-    m['rmse_3d_last_5s'] = _rmse_last(rec, 5.0)
-    m.update(budget_efforts(rec, flat))
-    return m
+    # the registry holds rmse_3d_last_5s and the two efforts too
+    return flatten(compute_metrics(rec, scenario.flat(params)))
 
 
 #: Keys that are timings (not compared) or the sweep fills in itself.

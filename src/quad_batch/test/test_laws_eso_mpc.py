@@ -25,10 +25,10 @@ from batch_law_runs import (
     replay,
     step_scalars,
 )
+
 from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
 from quad_batch.laws.eso_mpc import BatchedEsoMpcAttitudeLaw, BatchedEsoMpcPositionLaw
 from quad_batch.laws.mpc import BatchedFirstMove
-
 from quad_common.graph import node_parameters
 from quad_control.laws.eso_mpc import EsoMpcAttitudeLaw, EsoMpcPositionLaw
 from quad_control.mpc import LinearMPC

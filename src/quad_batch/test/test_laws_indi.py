@@ -20,10 +20,10 @@ from batch_law_runs import (
     replay,
     step_scalars,
 )
+
 from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
 from quad_batch.laws.filters import BatchedLowPass
 from quad_batch.laws.indi import BatchedIndiAttitudeLaw, BatchedIndiPositionLaw
-
 from quad_common.graph import node_parameters
 from quad_control.filters import SecondOrderLowPass
 from quad_control.laws.indi import IndiAttitudeLaw, IndiPositionLaw, mixer_applied

@@ -20,9 +20,9 @@ from batch_law_runs import (
     replay,
     step_scalars,
 )
+
 from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
 from quad_batch.laws.pid import BatchedPidAttitudeLaw, BatchedPidPositionLaw
-
 from quad_common.graph import node_parameters
 from quad_control.laws.pid import PidAttitudeLaw, PidPositionLaw
 

@@ -20,9 +20,9 @@ from batch_law_runs import (
     replay,
     step_scalars,
 )
+
 from quad_batch.laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
 from quad_batch.laws.se3 import BatchedSE3AttitudeLaw, BatchedSE3PositionLaw
-
 from quad_common.graph import node_parameters
 from quad_control.laws.se3 import SE3AttitudeLaw, SE3PositionLaw
 

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 from batch_law_runs import assert_bits
-from quad_batch.laws import so3 as bso3
 
+from quad_batch.laws import so3 as bso3
 from quad_control import so3
 
 

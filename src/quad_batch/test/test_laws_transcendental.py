@@ -14,6 +14,7 @@ import pytest
 import test_laws_eso_mpc
 import test_laws_se3
 from batch_law_runs import assert_bits, compare, fly_all, replay
+
 from quad_batch.laws import transcendental as tx
 from quad_batch.laws.eso_mpc import BatchedEsoMpcPositionLaw
 from quad_batch.laws.se3 import BatchedSE3AttitudeLaw, BatchedSE3PositionLaw

@@ -6,6 +6,8 @@ closed-form solver is batched; ``mpc_solver: osqp`` is refused (it stays scalar)
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from quad_common.measurement import Measurement
@@ -47,7 +49,8 @@ class BatchedEsoMpcPositionLaw:
         self.max_tilt = column(params, 'max_tilt')
         self.min_thrust = column(params, 'min_thrust')
         self.max_thrust = column(params, 'max_thrust')
-        z, xy = [], [[], []]
+        z: list[Any] = []
+        xy: list[list[Any]] = [[], []]
         for p in params:
             a, b0 = integral_error_model(p['time_step'])
             z.append(LinearMPC(a, b0, p['q_z'], [p['r_z']], p['horizon_z'],

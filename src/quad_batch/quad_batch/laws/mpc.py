@@ -8,10 +8,11 @@ factored gains ``(lam_i, c_i0, .., c_i(n-1))`` of its ``L = Nu`` terms::
     return -b * total          (b == 1 and n == 2: the divisors are made once, -total)
 
 Here the gains of every model and case sit in (n, L, G, B) and (L, G, B) arrays; one step
-forms all the terms at once, in the scalar's operation order, and sums them over the first
-axis with ``np.add.reduce(..., initial=0.0)``: numpy reduces a non-contiguous (outer) axis
-element by element in index order, ``((0.0 + q_0) + q_1) + ...``, which is the scalar loop
-exactly (the tests check it; no pairwise summation happens along an outer axis).
+forms all the terms at once, in the scalar's operation order, and sums them term by term,
+``((0.0 + q_0) + q_1) + ...``, which is the scalar loop exactly.  Not ``np.add.reduce``: it
+adds an outer axis in index order only while another axis is longer than 1; with one model
+and one case (G = B = 1) the terms are contiguous and numpy sums them pairwise (eight
+partial sums from ten terms on), which moved the paper anchor by a few ulp.
 
 The gains are the scalar ``LinearMPC``'s own (built per case at construction, cached by
 ``quad_control.mpc``).  Cases with shorter control horizons get trailing terms with
@@ -76,7 +77,7 @@ class BatchedFirstMove:
         np.multiply(b * b, self.lam, out=den)
         den += 1.0
         num /= den
-        total = np.add.reduce(num, axis=0, initial=0.0)
+        total = _in_order(num)
         return np.multiply(np.negative(b), total, out=total)
 
     def first_move_unit(self, x: Sequence[np.ndarray]) -> np.ndarray:
@@ -85,5 +86,13 @@ class BatchedFirstMove:
             raise ValueError('the b = 1 path of LinearMPC is the 2-state one')
         num = self._numerators(x)
         num /= self.unit_div
-        total = np.add.reduce(num, axis=0, initial=0.0)
+        total = _in_order(num)
         return np.negative(total, out=total)
+
+
+def _in_order(terms: np.ndarray) -> np.ndarray:
+    """``((0.0 + t_0) + t_1) + ...`` over the first axis (a new array)."""
+    total = terms[0] + 0.0
+    for i in range(1, len(terms)):
+        total += terms[i]
+    return total

@@ -23,7 +23,8 @@ aerodynamics, and the exact state with rotor and parasitic drag):
    seeds outside the study's 1-20.  A point's RMSE is the mean ``rmse_3d_after_5s`` over
    them; its effort is the largest ratio, over the runs and the two measures
    (``force_effort``, ``moment_effort``), to the paper's ESO-MPC on the same run; it is
-   feasible when every run finishes without a saturated rotor.
+   feasible when every run finishes without a saturated rotor (the reference, the paper
+   ESO-MPC, need only finish: under VIO noise it saturates now and then).
 4. Budgets (``BUDGETS``): 2^(k/3) for k = -6 .. 9, i.e. 0.25x to 8x the paper ESO-MPC's
    effort, 16 levels.  A budget's point is the feasible point of lowest RMSE with effort at
    most the budget.
@@ -37,7 +38,9 @@ with the gains), ``results/pareto_presets/<law>_<condition>_<budget>.yaml`` (one
 per point: the condition's presets and the gains, so ``launch.py --no-ros --params FILE
 --seed S --set w20=10`` re-flies the row), and for the budget 1x (equal effort) the presets
 ``src/quad_bringup/config/presets/controller_<law>_<condition>.yaml`` that quad-sweep's
-``<law>_tuned`` controllers fly.  ``report`` writes docs/pareto.md and
+``<law>_tuned`` controllers fly; where a law has no rotor-safe gain set within 1x, its preset is
+its point at the smallest budget above (the file's first line names it; docs/pareto.md lists
+them).  ``report`` writes docs/pareto.md and
 docs/figures/pareto.png from the table::
 
     nice -n 10 .venv/bin/python scripts/pareto.py run --jobs 2
@@ -267,10 +270,15 @@ class Flyer:
         self.pool.shutdown()
 
 
+def finished(run: Mapping[str, Any]) -> bool:
+    """The run ended normally with finite RMSE and efforts."""
+    return run.get('failure') is None and all(
+        run.get(k) is not None and math.isfinite(run[k])
+        for k in ('rmse_3d_after_5s', *EFFORTS))
+
+
 def usable(run: Mapping[str, Any]) -> bool:
-    rmse = run.get('rmse_3d_after_5s')
-    return (run.get('failure') is None and rmse is not None and math.isfinite(rmse)
-            and not run.get('saturation_steps'))
+    return finished(run) and not run.get('saturation_steps')
 
 
 def effort_ratio(runs: Sequence[Mapping[str, Any]], refs: Sequence[Mapping[str, Any]]) -> float:
@@ -320,7 +328,7 @@ def tune(law: str, condition: str, fly: Flyer, samples: int, rounds: int, per_ro
     base = dict(base or {})
     refs = fly([case_params(condition, published('eso_mpc'), w20, seed, base)
                 for w20, seed in TUNING_CASES])
-    if not all(usable(r) for r in refs):
+    if not all(finished(r) for r in refs):   # the budget's reference may saturate (VIO does)
         raise RuntimeError(f'the paper ESO-MPC fails a tuning run in condition {condition}')
     lo, hi = np.array(space.lower), np.array(space.upper)
     sobol = qmc.Sobol(len(lo), scramble=True, seed=SOBOL_SEED)
@@ -367,8 +375,8 @@ def preset_text(law: str, condition: str, budget: float | None, overrides: Mappi
 
 
 def evaluate(results: Mapping[tuple[str, str], Mapping[str, Any]], fly: Flyer, command: str,
-             point_dir: Path = POINT_PRESETS, preset_dir: Path = PRESETS,
-             seeds: Sequence[int] = STUDY_SEEDS, w20: float = EVAL_W20,
+             point_dir: Path = POINT_PRESETS, seeds: Sequence[int] = STUDY_SEEDS,
+             w20: float = EVAL_W20,
              base: Mapping[str, Any] | None = None):
     """Every chosen point and every published law on the study's seeds: the table's rows."""
     import pandas as pd
@@ -385,13 +393,10 @@ def evaluate(results: Mapping[tuple[str, str], Mapping[str, Any]], fly: Flyer, c
             label = budget_label(b)
             preset = point_dir / f'{law}_{condition}_{label}.yaml'
             preset.write_text(preset_text(law, condition, b, over, command, base))
-            if b == EQUAL_EFFORT and preset_dir is not None:
-                (preset_dir / f'controller_{law}_{condition}.yaml').write_text(
-                    preset_text(law, condition, b, over, command, base))
             for i, s in enumerate(seeds):
                 r = flown[j * len(seeds) + i]
                 ref = refs[i]
-                ok = usable(r)
+                ok = finished(r)
                 rows.append({
                     'law': law, 'condition': condition, 'budget': b, 'budget_label': label,
                     'seed': s, 'w20': w20, 'status': 'ok' if ok else 'failed',
@@ -409,6 +414,31 @@ def evaluate(results: Mapping[tuple[str, str], Mapping[str, Any]], fly: Flyer, c
                     'preset': str(preset.relative_to(ROOT) if preset.is_relative_to(ROOT)
                                   else preset)})
     return pd.DataFrame(rows)
+
+
+def equal_effort_label(table, law: str, condition: str) -> str | None:
+    """The budget whose point a ``<law>_tuned`` controller flies in ``condition``: 1x, or, where
+    no rotor-safe gain set was found within 1x, the smallest budget above it that has one."""
+    g = table[(table.law == law) & (table.condition == condition) & table.budget.notna()]
+    above = sorted(set(g.budget[g.budget >= EQUAL_EFFORT]))
+    return budget_label(above[0]) if above else None
+
+
+def write_equal_effort_presets(table, preset_dir: Path = PRESETS) -> list[Path]:
+    """``controller_<law>_<condition>.yaml`` for quad-sweep's ``<law>_tuned``: a copy of the
+    point preset of ``equal_effort_label`` (its first line names the budget)."""
+    out = []
+    for (law, condition), _ in table.groupby(['law', 'condition']):
+        label = equal_effort_label(table, law, condition)
+        if label is None:
+            continue
+        row = table[(table.law == law) & (table.condition == condition)
+                    & (table.budget_label == label)].iloc[0]
+        src = Path(row.preset) if Path(row.preset).is_absolute() else ROOT / row.preset
+        dst = preset_dir / f'controller_{law}_{condition}.yaml'
+        dst.write_text(src.read_text())
+        out.append(dst)
+    return out
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -434,14 +464,15 @@ def run(args: argparse.Namespace) -> int:
                 results[(law, condition)] = tune(law, condition, fly, args.samples, args.rounds,
                                                  args.per_round, base)
         table = evaluate(results, fly, command, args.point_presets,
-                         None if base else PRESETS, tuple(range(1, args.seeds + 1)),
-                         base=base)
+                         seeds=tuple(range(1, args.seeds + 1)), base=base)
     finally:
         fly.close()
     table['wall_time'] = time.perf_counter() - start
     table['runs'] = fly.runs
     args.out.parent.mkdir(parents=True, exist_ok=True)
     table.to_parquet(args.out, index=False)
+    if not base:             # a trial with --set writes no presets for the sweep
+        write_equal_effort_presets(table)
     print(f'{fly.runs} runs in {time.perf_counter() - start:.0f} s -> {args.out}')
     return 0
 
@@ -583,6 +614,14 @@ def report(table_path: Path = TABLE, out: Path = DOC, fig_path: Path = FIGURE) -
                     cell += f'<br>win rate {w:.2f} [{lo:.2f}, {hi:.2f}]'
             cells.append(cell or '-')
         lines.append(f'| {LABELS[law]} | ' + ' | '.join(cells) + ' |')
+    fallback = [(law, cond, equal_effort_label(table, law, cond)) for law in laws
+                for cond in conds if equal_effort_label(table, law, cond) not in (eq,)]
+    if fallback:
+        lines += ['', 'No rotor-safe gain set within 1x was found for: '
+                  + '; '.join(f'{LABELS[law]} under {CONDITION_LABELS[cond]} '
+                              + (f'(its `{law}_tuned` preset is its {label} point)' if label
+                                 else '(no point at or above 1x either)')
+                              for law, cond, label in fallback) + '.']
     lines += ['', '## The winner at each budget', '',
               'The law with the lowest mean RMSE at each budget level (its point: the lowest '
               'tuning RMSE within the budget), per condition.', '',
@@ -645,6 +684,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     r.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                    help='a setting of every run, e.g. a shorter duration for a trial (the '
                         'budget-1x presets are then not written into config/presets)')
+    sub.add_parser('presets', help="rewrite the <law>_tuned presets from the table")
     rp = sub.add_parser('report', help='docs/pareto.md and docs/figures/pareto.png')
     rp.add_argument('--table', type=Path, default=TABLE)
     rp.add_argument('--out', type=Path, default=DOC)
@@ -652,6 +692,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.command == 'report':
         print(f'wrote {report(args.table, args.out, args.figure)}')
+        return 0
+    if args.command == 'presets':
+        import pandas as pd
+        for path in write_equal_effort_presets(pd.read_parquet(TABLE)):
+            print(f'wrote {path.relative_to(ROOT)}')
         return 0
     for law in args.laws:
         if law not in LAWS:

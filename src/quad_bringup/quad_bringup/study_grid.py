@@ -56,8 +56,9 @@ TUNED_CONDITION = {('none', 'paper'): 'none', ('mocap', 'paper'): 'mocap',
                    ('vio', 'paper'): 'vio', ('none', 'drag'): 'drag',
                    ('mocap', 'drag'): 'mocap', ('vio', 'drag'): 'vio'}
 CONTROLLERS.update({f'{law}_tuned': {} for law in TUNED_LAWS})
-CONTROLLER_LABELS.update({f'{law}_tuned': f'{CONTROLLER_LABELS[law]}, tuned'
-                          for law in TUNED_LAWS})
+CONTROLLER_LABELS.update({'eso_mpc_tuned': 'ESO-MPC, tuned', 'mpc_no_eso_tuned':
+                          'MPC without ESO, tuned', 'pid_tuned': 'cascaded PID, tuned',
+                          'se3_tuned': 'geometric SE(3), tuned', 'indi_tuned': 'INDI, tuned'})
 
 
 def controller_presets(controller: str, sensor: str, aero: str) -> tuple[str, ...]:

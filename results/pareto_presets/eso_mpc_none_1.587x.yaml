@@ -1,0 +1,16 @@
+# eso_mpc tuned for condition 'none' at effort budget 1.587x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "eso_mpc"
+    attitude_eso_bandwidth: 9.36275
+    eso_enabled: true
+    position_controller: "eso_mpc"
+    position_eso_bandwidth: 32.3529
+    q_attitude: [10.0, 0.0404187, 10.0, 0.0404187, 50.0, 0.0404187]
+    q_xy: [70.0, 3.70975, 5.0, 70.0, 2.31859, 3.0]
+    q_z: [25.0, 1.59724, 2.0]
+    r_attitude: [9.74613e-05, 9.74613e-05, 9.74613e-05]
+    r_xy: [4.7125, 4.7125]
+    r_z: 0.00489442

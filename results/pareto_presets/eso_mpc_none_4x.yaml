@@ -1,0 +1,16 @@
+# eso_mpc tuned for condition 'none' at effort budget 4x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "eso_mpc"
+    attitude_eso_bandwidth: 12.0904
+    eso_enabled: true
+    position_controller: "eso_mpc"
+    position_eso_bandwidth: 50.0
+    q_attitude: [10.0, 0.0465475, 10.0, 0.0465475, 50.0, 0.0465475]
+    q_xy: [70.0, 3.80186, 5.0, 70.0, 2.37616, 3.0]
+    q_z: [25.0, 0.83558, 2.0]
+    r_attitude: [0.000264511, 0.000264511, 0.000264511]
+    r_xy: [5.54624, 5.54624]
+    r_z: 0.00133902

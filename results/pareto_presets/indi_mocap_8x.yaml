@@ -1,0 +1,18 @@
+# indi tuned for condition 'mocap' at effort budget 8x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "indi"
+    eso_enabled: false
+    indi_k_att: [143.503, 143.503, 0.0298206]
+    indi_k_rate: [33.9847, 33.9847, 0.345517]
+    indi_kd_pos: [3.29394, 3.29394, 4.23853]
+    indi_kp_pos: [2.71251, 2.71251, 4.21413]
+    position_controller: "indi"
+    sensor_attitude_noise: 0.0034
+    sensor_latency_steps: 0
+    sensor_model: "noisy"
+    sensor_position_noise: 0.001
+    sensor_rate_noise: 0.00087
+    sensor_velocity_noise: 0.14

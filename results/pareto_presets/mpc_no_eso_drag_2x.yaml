@@ -1,0 +1,16 @@
+# mpc_no_eso tuned for condition 'drag' at effort budget 2x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "eso_mpc"
+    eso_enabled: false
+    parasitic_drag_coefficients: [0.00763, 0.00763, 0.0153]
+    position_controller: "eso_mpc"
+    q_attitude: [10.0, 0.0291144, 10.0, 0.0291144, 50.0, 0.0291144]
+    q_xy: [70.0, 1.72082, 5.0, 70.0, 1.07551, 3.0]
+    q_z: [25.0, 2.63749, 2.0]
+    r_attitude: [4.84459e-06, 4.84459e-06, 4.84459e-06]
+    r_xy: [8.34365, 8.34365]
+    r_z: 0.00556299
+    rotor_drag_coefficient: 0.000347

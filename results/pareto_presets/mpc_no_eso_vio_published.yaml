@@ -1,0 +1,13 @@
+# mpc_no_eso tuned for condition 'vio' at effort budget published of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    eso_enabled: false
+    sensor_attitude_noise: 0.0082
+    sensor_latency_scope: "translation"
+    sensor_latency_steps: 5
+    sensor_model: "noisy"
+    sensor_position_noise: 0.05
+    sensor_rate_noise: 0.00087
+    sensor_velocity_noise: 0.05

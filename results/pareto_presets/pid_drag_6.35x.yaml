@@ -1,0 +1,13 @@
+# pid tuned for condition 'drag' at effort budget 6.35x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "pid"
+    eso_enabled: false
+    parasitic_drag_coefficients: [0.00763, 0.00763, 0.0153]
+    pid_gains_attitude: [383.193, 40.9049, 0.0]
+    pid_gains_xy: [24.3277, 9.77551, 2.1287]
+    pid_gains_z: [35.2612, 15.9002, 20.4727]
+    position_controller: "pid"
+    rotor_drag_coefficient: 0.000347

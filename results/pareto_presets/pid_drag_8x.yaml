@@ -1,0 +1,13 @@
+# pid tuned for condition 'drag' at effort budget 8x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "pid"
+    eso_enabled: false
+    parasitic_drag_coefficients: [0.00763, 0.00763, 0.0153]
+    pid_gains_attitude: [352.71, 38.0093, 0.0]
+    pid_gains_xy: [29.4008, 10.7875, 1.65824]
+    pid_gains_z: [33.9429, 13.5064, 23.441]
+    position_controller: "pid"
+    rotor_drag_coefficient: 0.000347

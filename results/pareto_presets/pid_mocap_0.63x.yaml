@@ -1,0 +1,17 @@
+# pid tuned for condition 'mocap' at effort budget 0.63x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "pid"
+    eso_enabled: false
+    pid_gains_attitude: [18.1802, 12.1836, 0.0]
+    pid_gains_xy: [0.427253, 1.2386, 0.0262539]
+    pid_gains_z: [1.95883, 2.42821, 0.524946]
+    position_controller: "pid"
+    sensor_attitude_noise: 0.0034
+    sensor_latency_steps: 0
+    sensor_model: "noisy"
+    sensor_position_noise: 0.001
+    sensor_rate_noise: 0.00087
+    sensor_velocity_noise: 0.14

@@ -1,0 +1,17 @@
+# pid tuned for condition 'mocap' at effort budget 1x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "pid"
+    eso_enabled: false
+    pid_gains_attitude: [48.4432, 19.574, 0.0]
+    pid_gains_xy: [1.05636, 1.9984, 0.0570453]
+    pid_gains_z: [3.7975, 3.50697, 1.30132]
+    position_controller: "pid"
+    sensor_attitude_noise: 0.0034
+    sensor_latency_steps: 0
+    sensor_model: "noisy"
+    sensor_position_noise: 0.001
+    sensor_rate_noise: 0.00087
+    sensor_velocity_noise: 0.14

@@ -1,0 +1,11 @@
+# pid tuned for condition 'none' at effort budget published of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "pid"
+    eso_enabled: false
+    pid_gains_attitude: [861.959, 58.732, 0.0]
+    pid_gains_xy: [0.974559, 1.70992, 0.18514]
+    pid_gains_z: [7.54958, 15.2757, 0.947908]
+    position_controller: "pid"

@@ -1,0 +1,15 @@
+# se3 tuned for condition 'drag' at effort budget 0.5x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "se3"
+    eso_enabled: false
+    parasitic_drag_coefficients: [0.00763, 0.00763, 0.0153]
+    position_controller: "se3"
+    rotor_drag_coefficient: 0.000347
+    se3_ki: [0.00984915, 0.00984915, 0.0088626]
+    se3_kr: [0.101637, 0.101637, 0.213438]
+    se3_kv: [0.646783, 0.646783, 0.50816]
+    se3_kw: [0.0684383, 0.0684383, 0.14372]
+    se3_kx: [0.150261, 0.150261, 0.116263]

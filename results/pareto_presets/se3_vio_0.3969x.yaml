@@ -1,0 +1,20 @@
+# se3 tuned for condition 'vio' at effort budget 0.3969x of the paper ESO-MPC (scripts/pareto.py; generated, re-tune rather than edit).
+# Re-fly a row of results/pareto.parquet: .venv/bin/python ros2_ws/launch.py --no-ros --params THIS_FILE --seed S --set w20=10
+# Command line: .venv/bin/python scripts/pareto.py run --jobs 2
+/**:
+  ros__parameters:
+    attitude_controller: "se3"
+    eso_enabled: false
+    position_controller: "se3"
+    se3_ki: [0.130714, 0.130714, 1.46579]
+    se3_kr: [0.559724, 0.559724, 1.17542]
+    se3_kv: [3.00362, 3.00362, 15.1611]
+    se3_kw: [0.100334, 0.100334, 0.2107]
+    se3_kx: [2.66488, 2.66488, 17.7134]
+    sensor_attitude_noise: 0.0082
+    sensor_latency_scope: "translation"
+    sensor_latency_steps: 5
+    sensor_model: "noisy"
+    sensor_position_noise: 0.05
+    sensor_rate_noise: 0.00087
+    sensor_velocity_noise: 0.05

@@ -21,6 +21,7 @@ from launching import assert_same_record
 from launching import launch_into as run_launch
 
 from quad_bringup import launch, loop, scenario
+from quad_common.steps import step_count
 
 ROOT = Path(__file__).resolve().parents[1]
 PRESET = Path(scenario.CONFIG_DIR) / 'presets' / 'mission_waypoints.yaml'
@@ -171,7 +172,7 @@ def test_goal_path_and_trajectory_sent_mid_run_are_flown_continuously(tmp_path, 
     params_file = tmp_path / 'parameters.yaml'
     scenario.to_params_file(params, params_file, 'quad')
     dt = params['plant']['time_step']
-    last = int(round(params['plant']['duration'] / dt))
+    last = step_count(params['plant']['duration'], dt)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain_id)
     nodes = inprocess.build_nodes(str(params_file), ctx)

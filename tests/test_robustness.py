@@ -29,6 +29,7 @@ import numpy as np
 import pytest
 
 from quad_bringup import launch, loop, scenario
+from quad_common.steps import step_count
 from quad_ros import dds_profile
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -267,7 +268,7 @@ def test_rogue_messages_are_rejected_and_leave_the_trajectory_unchanged(tmp_path
     params = scenario.load([scenario.scenario_path('paper')], ROGUE_OVERRIDES)
     params_file = tmp_path / 'parameters.yaml'
     scenario.to_params_file(params, params_file, 'quad')
-    last = int(round(ROGUE_OVERRIDES['duration'] / DT))
+    last = step_count(ROGUE_OVERRIDES['duration'], DT)
     expected = loop.run(params)
     assert expected.meta['run']['failure'] is None
 

@@ -16,6 +16,7 @@ from typing import Any, Callable, Iterable, Mapping
 from quad_common import graph, topics
 from quad_common.measurement import input_view
 from quad_common.records import RecordBuilder, RunRecord
+from quad_common.steps import step_count
 
 
 def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None = None
@@ -25,7 +26,7 @@ def run(params: Mapping[str, Mapping[str, Any]], meta: Mapping[str, Any] | None 
     source = next(s for s in graph.LOCKSTEP_NODES if s.lead_outputs)
     plant = cores[source.name]
     dt = params[source.name]['time_step']
-    n = plant.last_step
+    n = step_count(params[source.name]['duration'], dt)
     rec = RecordBuilder(step=dt)
     # The call plan, made once.  A value read through a view (an odometry as a Measurement)
     # is viewed once, when it is produced, and kept beside it under (key, 'viewed'); its

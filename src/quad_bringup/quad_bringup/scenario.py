@@ -35,6 +35,7 @@ import yaml
 
 from quad_common import graph
 from quad_common.parameters import ParameterError
+from quad_common.steps import step_count
 
 PACKAGE = 'quad_bringup'
 
@@ -405,7 +406,7 @@ def check_steps(values: Mapping[str, Any]) -> int:
     The lockstep nodes need the same cross-check on their 'lockstep' group (not done here).
     """
     dt, duration = values['time_step'], values['duration']
-    last = int(round(duration / dt))
+    last = step_count(duration, dt)
     if last < 1:
         raise ScenarioError(f"invalid parameter 'duration' = {duration!r}: allowed at least "
                             f'one step: round(duration / time_step) >= 1 at time_step = '

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 from . import topics
+from .interfaces import LockstepCore, check_core
 from .parameters import ParameterError, ParamSpec, group, resolve
 from .topics import Topic
 
@@ -167,11 +168,19 @@ def import_object(path: str) -> Any:
     return getattr(importlib.import_module(module), name)
 
 
-def build_core(spec: NodeSpec, params: Mapping[str, Any]) -> Any:
-    """The pure core of a lockstep node (``spec.core``) from its validated parameters."""
+def core_class(spec: NodeSpec) -> type[LockstepCore]:
+    """The class of a lockstep node's core (``spec.core``), checked: ``interfaces.CoreError``
+    (one line) when it does not keep ``LockstepCore``."""
     if spec.core is None:
         raise ValueError(f'node {spec.name} has no lockstep core')
-    return import_object(spec.core)(params)
+    cls = import_object(spec.core)
+    check_core(cls, f'node {spec.name}', lead=bool(spec.lead_outputs))
+    return cls
+
+
+def build_core(spec: NodeSpec, params: Mapping[str, Any]) -> LockstepCore:
+    """The pure core of a lockstep node from its validated parameters (``core_class``)."""
+    return core_class(spec)(params)
 
 
 def required_topics() -> set[Topic]:
@@ -237,6 +246,6 @@ def node_parameters(name: str, values: Mapping[str, Any], strict: bool = False
 
 
 __all__ = ['GRAPH_NODES', 'LOCKSTEP_NODES', 'NODES', 'NodeSpec', 'ParameterError', 'STEP_ORDER',
-           'all_parameter_specs', 'build_core', 'cross_check', 'import_object', 'load_registries',
-           'node', 'node_parameters', 'nodes_declaring', 'optional_topics', 'parameter_specs',
-           'publisher_of', 'required_topics', 'subscribers_of']
+           'all_parameter_specs', 'build_core', 'core_class', 'cross_check', 'import_object',
+           'load_registries', 'node', 'node_parameters', 'nodes_declaring', 'optional_topics',
+           'parameter_specs', 'publisher_of', 'required_topics', 'subscribers_of']

@@ -16,6 +16,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Collection, Iterable, Mapping, Sequence
 
+from .steps import step_count
+
 _FLOAT_LIST = 'float_list'
 
 
@@ -253,7 +255,7 @@ def group(name: str) -> ParameterGroup:
 
 def check_at_least_one_step(values: Mapping[str, Any]) -> None:
     """A run has at least one step: duration >= time_step (a run of 0 steps never ends)."""
-    if round(values['duration'] / values['time_step']) < 1:
+    if step_count(values['duration'], values['time_step']) < 1:
         raise ParameterError('duration', values['duration'],
                              f"at least one step: >= time_step = {values['time_step']:g} s")
 

@@ -28,6 +28,13 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
+
+def step_count(duration: float, dt: float) -> int:
+    """The last step N of a run of ``duration`` s at ``dt``: ``round(duration / dt)`` (the
+    run integrates N steps and publishes steps 0..N, N + 1 messages per step topic)."""
+    return int(round(duration / dt))
+
+
 #: Most messages held ahead of a topic's sequence (beyond: counted ``out_of_sequence``).
 MAX_AHEAD = 1_000_000
 

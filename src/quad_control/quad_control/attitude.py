@@ -9,12 +9,16 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.interfaces import CoreBase
+
 from .laws import ATTITUDE_LAWS
 from .observers import AttitudeObserver, disturbance_or_zero
 
 
-class AttitudeCore:
+class AttitudeCore(CoreBase):
     """Lockstep core: odometry + attitude set-point of step k -> control + observer row."""
+
+    takes_updates = True
 
     def __init__(self, params: Mapping[str, Any]) -> None:
         self.eso_enabled = params['eso_enabled']

@@ -9,12 +9,16 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.interfaces import CoreBase
+
 from .laws import POSITION_LAWS
 from .observers import PositionObserver, disturbance_or_zero
 
 
-class PositionCore:
+class PositionCore(CoreBase):
     """Lockstep core: odometry + reference of step k -> attitude set-point + observer row."""
+
+    takes_updates = True
 
     def __init__(self, params: Mapping[str, Any]) -> None:
         self.eso_enabled = params['eso_enabled']

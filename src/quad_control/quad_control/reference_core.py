@@ -9,11 +9,13 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.interfaces import CoreBase
+
 from . import missions
 from .references import REFERENCES, mission_limits
 
 
-class ReferenceCore:
+class ReferenceCore(CoreBase):
     """Lockstep core around the selected trajectory, and the missions received over ROS."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Any, Callable
+from typing import Any, Callable, cast
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -22,6 +22,7 @@ from quad_ros.lockstep import LockstepNode, message_class
 from quad_ros.node_main import run_node
 
 from . import missions
+from .reference_core import ReferenceCore
 
 #: Frames a mission may be given in (no TF here: the world frame, or unnamed).
 FRAMES = ('', topics.WORLD_FRAME)
@@ -129,6 +130,8 @@ class ReferenceNode(LockstepNode):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(graph.REFERENCE, **kwargs)
+        #: the core, with its mission queue (the node table's ``ReferenceCore``)
+        self.reference = cast(ReferenceCore, self.core)
         #: missions taken and rejected, by topic key
         self.missions_received: dict[str, int] = {}
         self.missions_rejected: dict[str, int] = {}
@@ -144,7 +147,7 @@ class ReferenceNode(LockstepNode):
             name = self.resolve_topic_name(topic.name)
             try:
                 mission = decode(msg)
-                self.core.submit(mission)
+                self.reference.submit(mission)
             except (missions.MissionError, ValueError, TypeError, AttributeError,
                     OverflowError) as exc:
                 self.missions_rejected[topic.key] = self.missions_rejected.get(topic.key, 0) + 1
@@ -157,8 +160,9 @@ class ReferenceNode(LockstepNode):
 
     def after_step(self, k: int) -> None:
         """Log the missions the core could not plan at step ``k`` (validated ones rarely)."""
-        while self.core.refused and self.core.refused[-1][0] == k:
-            step, why = self.core.refused.pop()
+        refused = self.reference.refused
+        while refused and refused[-1][0] == k:
+            step, why = refused.pop()
             self.get_logger().error(f'mission refused at step {step}: {why}')
 
 

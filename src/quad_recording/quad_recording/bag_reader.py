@@ -31,7 +31,13 @@ from typing import Any, Callable, Iterator, Mapping
 
 from quad_common import graph, records, topics
 from quad_common.layouts import MessageError
-from quad_common.steps import Completeness, StepSequence, absent_topics, completeness
+from quad_common.steps import (
+    Completeness,
+    StepSequence,
+    absent_topics,
+    completeness,
+    step_count,
+)
 from quad_ros import codecs
 
 from . import mcap_integrity, mcap_salvage
@@ -344,7 +350,7 @@ def _run_grid(parameters: dict | None) -> tuple[float, int | None]:
     duration = p.get('duration')
     if not isinstance(duration, (int, float)) or isinstance(duration, bool) or duration < 0:
         return float(dt), None
-    return float(dt), int(round(duration / dt))
+    return float(dt), step_count(duration, dt)
 
 
 def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = False,

@@ -55,11 +55,14 @@ from std_msgs.msg import String
 
 from quad_common import exit_codes, graph, topics
 from quad_common.graph import NodeSpec
+from quad_common.interfaces import LockstepCore
 from quad_common.layouts import MessageError
 from quad_common.measurement import input_view
+from quad_common.steps import step_count
 from quad_common.topics import NAMESPACE, Topic
 
-from . import codecs
+from . import cdr, codecs
+from .node_main import RunState
 from .qos import (
     announcement_qos,
     announcement_subscription_qos,
@@ -97,25 +100,25 @@ def publishers_of(node: Node, name: str) -> list[str]:
     return out
 
 
-class LockstepNode(Node):
+class LockstepNode(RunState, Node):
     """A node of the lockstep round: the spec's inputs -> ``core.step`` -> the spec's outputs."""
 
     def __init__(self, spec: NodeSpec, **kwargs: Any) -> None:
         kwargs.setdefault('namespace', NAMESPACE)
         super().__init__(spec.name, **kwargs)
         self.spec = spec
-        # controller gains and switches may change at run time if the core can take them
-        core_class = graph.import_object(spec.core) if spec.core else None
+        # controller gains and switches may change at run time if the core takes them
+        core_class = graph.core_class(spec)       # refused here when it is no LockstepCore
         mutable = ([p.name for p in graph.parameter_specs(spec.name) if p.mutable]
-                   if hasattr(core_class, 'update') else [])
+                   if core_class.takes_updates else [])
         self.params = declare_and_validate(self, spec.name, mutable=mutable)
         self._changed: dict[str, Any] = {}
         if mutable:
             self.add_post_set_parameters_callback(self._on_parameters_set)
         self.dt = self.params['time_step']
-        self.last_step = int(round(self.params['duration'] / self.dt))
+        self.last_step = step_count(self.params['duration'], self.dt)
         self.sim_clock = guard_sim_time(self, self.dt, self.last_step)  # checks /clock
-        self.core = graph.build_core(spec, self.params)
+        self.core: LockstepCore = core_class(self.params)
         self.expected_step = 0
         self.rejected = 0
         self.counts: dict[str, int] = {}        # rejections by reason
@@ -183,8 +186,13 @@ class LockstepNode(Node):
 
     # --- hooks --------------------------------------------------------------------------------
     def encoder(self, topic: Topic) -> codecs.Encoder:
-        """How ``topic`` is serialized (a subclass may add, e.g., covariances)."""
-        return codecs.topic_encoder(topic, self.dt)
+        """How ``topic`` is serialized: an odometry with the core's covariances."""
+        covariances = self.core.covariances(topic.key)
+        if covariances is None:
+            return codecs.topic_encoder(topic, self.dt)
+        pose, twist = covariances
+        return codecs.topic_encoder(topic, self.dt, (cdr.covariance_bytes(pose),
+                                                     cdr.covariance_bytes(twist)))
 
     def on_ready(self) -> None:
         """Called once the node is ready (the plant opens step 0 from here)."""
@@ -517,7 +525,7 @@ class LockstepNode(Node):
             self.destroy_subscription(self._join_probe)
             self._join_probe = None
         self._last_progress = time.monotonic()
-        failure = getattr(self.core, 'failure', None)
+        failure = self.core.failure
         if failure is not None:
             self.fail(failure, exit_codes.DIVERGED)
             return

@@ -23,7 +23,7 @@ import os
 import signal
 import sys
 import time
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Protocol, Sequence, runtime_checkable
 
 import rclpy
 from rclpy.duration import Duration
@@ -31,6 +31,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from quad_common import exit_codes, graph
+from quad_common.interfaces import CoreError
 
 from .dds_profile import apply_localhost_profile
 from .ros_params import InvalidParametersExit
@@ -39,6 +40,56 @@ from .ros_params import InvalidParametersExit
 ACK_TIMEOUT = 5.0
 #: The signals that end a node quietly.
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+@runtime_checkable
+class RunnableNode(Protocol):
+    """What ``run_node`` reads of the node it runs (``RunState`` holds the defaults)."""
+
+    #: the node's run has ended (its last step, or its failure): ``run_node`` stops spinning
+    finished: bool
+    #: why the run failed (printed as 'name: failure'), None while it has not
+    failure: str | None
+    #: the exit code of that failure
+    failure_code: int
+    #: the node's validated parameters (``keep_alive``: stay up, idle, after the run)
+    params: Mapping[str, Any]
+
+    def output_publishers(self) -> list[Any]:
+        """The publishers whose subscribers' acknowledgements the exit waits for."""
+        ...
+
+    def close(self) -> None:
+        """Release what the node holds (files, timers) before it is destroyed."""
+        ...
+
+
+class RunState:
+    """Defaults of ``RunnableNode`` for an rclpy node: not finished, no failure, waits for
+    the acknowledgements of every publisher, nothing to close."""
+
+    finished: bool = False
+    failure: str | None = None
+    failure_code: int = exit_codes.FAILED
+    params: Mapping[str, Any] = {}
+
+    def output_publishers(self) -> list[Any]:
+        """Every publisher of the node (rclpy's ``Node.publishers``)."""
+        return list(self.publishers)        # type: ignore[attr-defined]
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def checked_node(node: Any, name: str) -> RunnableNode:
+    """``node`` when it keeps ``RunnableNode``, else ``CoreError`` in one line."""
+    if not isinstance(node, RunnableNode):
+        members = ('finished', 'failure', 'failure_code', 'params', 'output_publishers',
+                   'close')
+        missing = [m for m in members if not hasattr(node, m)]
+        raise CoreError(f'{type(node).__qualname__} lacks {", ".join(missing)} of '
+                        'quad_ros.node_main.RunnableNode (derive from RunState)')
+    return node
 
 
 def make_executor(kind: str | None = None, context: Any = None):
@@ -122,11 +173,10 @@ def wants_help(args: Sequence[str] | None) -> bool:
     return '--help' in argv or '-h' in argv
 
 
-def wait_for_acks(node: Any, timeout: float = ACK_TIMEOUT) -> bool:
-    """Wait until every subscriber acknowledged every message of ``node``'s publishers
-    (a lockstep node's outputs; any other node's every publisher, rclpy's ``publishers``)."""
-    own = getattr(node, 'output_publishers', None)
-    publishers = own() if own is not None else list(node.publishers)
+def wait_for_acks(node: RunnableNode, timeout: float = ACK_TIMEOUT) -> bool:
+    """Wait until every subscriber acknowledged every message of ``node``'s output
+    publishers (a lockstep node's outputs; by default every publisher of the node)."""
+    publishers = node.output_publishers()
     deadline = time.monotonic() + timeout
     ok = True
     for pub in publishers:
@@ -149,7 +199,10 @@ def spin_while(executor: Any, busy: Callable[[], bool], stop: StopFlag, context:
 
 
 def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = None) -> int:
-    """Construct the node with ``factory`` and spin it until its run ends or a stop signal."""
+    """Construct the node with ``factory`` and spin it until its run ends or a stop signal.
+
+    The node keeps ``RunnableNode``; one that does not, or whose lockstep core does not keep
+    ``quad_common.interfaces.LockstepCore``, is refused in one line (exit code 2)."""
     if wants_help(args):
         print(node_usage(name))
         return exit_codes.OK
@@ -168,27 +221,30 @@ def run_node(factory: Callable[[], Any], name: str, args: list[str] | None = Non
         executor = make_executor()
         try:
             node = factory()
+            run = checked_node(node, name)
             executor.add_node(node)
-            spin_while(executor, lambda: not node.finished, stop)
+            spin_while(executor, lambda: not run.finished, stop)
             if stop:
                 return exit_codes.OK
-            if node.failure is not None:
-                print(f'{name}: {node.failure}', file=sys.stderr)
-                code = node.failure_code
-            wait_for_acks(node)
-            if code == exit_codes.OK and node.params.get('keep_alive'):
+            if run.failure is not None:
+                print(f'{name}: {run.failure}', file=sys.stderr)
+                code = run.failure_code
+            wait_for_acks(run)
+            if code == exit_codes.OK and run.params.get('keep_alive'):
                 spin_while(executor, lambda: True, stop)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
+        except CoreError as exc:        # a node or core that does not keep its contract
+            print(f'{name}: {exc}', file=sys.stderr)
+            code = exit_codes.BAD_INPUT
         except SystemExit as exc:
             if not isinstance(exc, InvalidParametersExit):  # that one is logged already
                 print(f'{name}: {exc}', file=sys.stderr)
             code = exc.code if isinstance(exc.code, int) else exit_codes.BAD_INPUT
     finally:
+        if isinstance(node, RunnableNode):
+            node.close()
         if node is not None:
-            close = getattr(node, 'close', None)
-            if close is not None:
-                close()
             if executor is not None:
                 executor.remove_node(node)
             node.destroy_node()

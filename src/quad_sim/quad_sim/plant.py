@@ -154,11 +154,6 @@ def motor_response(w0: float, w_cmd: float, dt: float, tau: float, slew: float) 
     return w_cmd - e * math.exp(-dt / tau)
 
 
-def step_count(duration: float, dt: float) -> int:
-    """Number of integration steps N of a run of ``duration`` (it publishes N + 1 steps)."""
-    return int(round(duration / dt))
-
-
 def _stage(s: Sequence[float], k: Sequence[float], c: float) -> State:
     """``s + c k`` of two 13-float states (an RK4 stage's state), element by element: written
     out, three times faster than a comprehension over ``zip`` (the same floats)."""

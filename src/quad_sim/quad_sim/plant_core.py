@@ -10,13 +10,16 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.interfaces import CoreBase, Covariances
 from quad_common.samples import ControlInput
+from quad_common.steps import step_count
+from quad_common.topics import ODOMETRY
 
-from .plant import Plant, PlantConfig, step_count
+from .plant import Plant, PlantConfig
 from .sensors import SENSORS
 
 
-class PlantCore:
+class PlantCore(CoreBase):
     """Lockstep core around ``Plant``."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
@@ -25,6 +28,10 @@ class PlantCore:
         self.plant = Plant(PlantConfig.from_params(params))
         self.sensor = SENSORS.create(params['sensor_model'], params)
         self.failure: str | None = None
+
+    def covariances(self, key: str) -> Covariances | None:
+        """The measured odometry carries the sensor model's covariances."""
+        return self.sensor.covariance if key == ODOMETRY.key else None
 
     def lead(self, k: int) -> dict[str, Any]:
         truth = self.plant.odometry_row()

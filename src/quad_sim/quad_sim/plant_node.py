@@ -33,7 +33,6 @@ from std_msgs.msg import Int64, String
 
 from quad_common import graph, topics
 from quad_common.topics import Topic
-from quad_ros import cdr, codecs
 from quad_ros.lockstep import LockstepNode
 from quad_ros.node_main import run_node
 from quad_ros.qos import MAX_LEAD, announcement_qos, announcement_subscription_qos
@@ -77,14 +76,6 @@ class PlantNode(LockstepNode):
             period = max(self.dt / self.real_time_factor / 4.0, 1e-4)
             self._pacer = self.create_timer(period, self._try_open,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
-
-    def encoder(self, topic: Topic) -> codecs.Encoder:
-        """The measured odometry carries the sensor model's covariances."""
-        if topic is topics.ODOMETRY:
-            pose, twist = self.core.sensor.covariance
-            cov = (cdr.covariance_bytes(pose), cdr.covariance_bytes(twist))
-            return codecs.topic_encoder(topic, self.dt, cov)
-        return super().encoder(topic)
 
     # --- what step k waits for ------------------------------------------------------------
     def _on_announcement(self, msg: String) -> None:

@@ -37,10 +37,10 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from quad_common import graph, topics
 from quad_common.layouts import MessageError
-from quad_common.steps import StepSequence
+from quad_common.steps import StepSequence, step_count
 from quad_ros import cdr, codecs
 from quad_ros.lockstep import message_class
-from quad_ros.node_main import run_node
+from quad_ros.node_main import RunState, run_node
 from quad_ros.qos import tf_qos, visualization_qos
 from quad_ros.ros_params import declare_and_validate
 from quad_ros.sim_clock import guard_sim_time
@@ -83,7 +83,7 @@ def _set_pose(m: Marker, position: tuple[float, ...], q: tuple[float, ...]) -> N
     o.x, o.y, o.z, o.w = q
 
 
-class VisualizerNode(Node):
+class VisualizerNode(RunState, Node):
     """Paths, markers (and /tf) from the graph's topics; see the module docstring."""
 
     def __init__(self, node_name: str = SPEC.name, **kwargs: Any) -> None:
@@ -92,7 +92,7 @@ class VisualizerNode(Node):
         p = self.params = declare_and_validate(self, SPEC.name)
         self.dt = p['time_step']
         self.every = p['publish_every_steps']
-        last_step = int(round(p['duration'] / self.dt))
+        last_step = step_count(p['duration'], self.dt)
         self.sim_clock = guard_sim_time(self, self.dt, last_step)
         self.arm_length = p['arm_length']
         self.hover_speed = geo.hover_speed(p['mass'], p['gravity'], p['thrust_coefficient'])

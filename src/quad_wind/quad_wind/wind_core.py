@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.interfaces import CoreBase
+
 from .models import WIND_MODELS
 
 
-class WindCore:
+class WindCore(CoreBase):
     """Lockstep core around the selected ``WindModel``."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:

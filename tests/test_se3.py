@@ -20,7 +20,7 @@ from quad_common.graph import parameter_specs
 from quad_common.interfaces import AttitudeLaw, PositionLaw
 from quad_common.measurement import measure
 from quad_common.parameters import defaults
-from quad_common.rotations import quaternion_wxyz_from_euler
+from quad_common.rotations import quaternion_wxyz_from_euler, rotation_from_euler
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_control import so3
 from quad_control.equations import torques_from_virtual, virtual_from_torques
@@ -48,17 +48,17 @@ def laws(params, **extra):
 
 
 def rz(a):
-    return so3.rotation_from_euler(0.0, 0.0, a)
+    return rotation_from_euler(0.0, 0.0, a)
 
 
 def rx(a):
-    return so3.rotation_from_euler(a, 0.0, 0.0)
+    return rotation_from_euler(a, 0.0, 0.0)
 
 
 def state_measurement(position=(0.0, 0.0, 0.0), velocity=ZERO3, euler=ZERO3, rates=ZERO3):
     """A Measurement built through ``measure`` from a plant-like odometry row."""
     qw, qx, qy, qz = quaternion_wxyz_from_euler(*euler)
-    r = np.array(so3.rotation_from_euler(*euler)).reshape(3, 3)
+    r = np.array(rotation_from_euler(*euler)).reshape(3, 3)
     vb = r.T @ np.asarray(velocity, float)
     return measure((*position, qx, qy, qz, qw, *vb, *rates))
 
@@ -215,7 +215,7 @@ def test_tilt_limit(params):
     meas = state_measurement(position=(0.5, 0.0, 3.0))
     g = params['position_controller']['gravity']
     sp = pos.step(meas, ReferenceSample(0.5, 0.0, 3.0, 0, 0, 0, 3 * g, 4 * g, 0, 0, 0), ZERO3)
-    b3 = np.array(so3.rotation_from_euler(*sp[:3])).reshape(3, 3)[:, 2]
+    b3 = np.array(rotation_from_euler(*sp[:3])).reshape(3, 3)[:, 2]
     assert math.acos(b3[2]) == pytest.approx(max_tilt, abs=1e-12)
     assert math.atan2(b3[1], b3[0]) == pytest.approx(math.atan2(4, 3), abs=1e-12)
 
@@ -232,7 +232,7 @@ def test_setpoint_transport_rebuilds_r_d(params):
         acc = rng.uniform(-4.0, 4.0, 3)
         yaw = rng.uniform(-math.pi, math.pi)
         sp = pos.step(meas, ReferenceSample(0.5, 0.0, 3.0, 0, 0, 0, *acc, yaw, 0), ZERO3)
-        np.testing.assert_allclose(so3.rotation_from_euler(*sp[:3]), pos.desired_rotation,
+        np.testing.assert_allclose(rotation_from_euler(*sp[:3]), pos.desired_rotation,
                                    rtol=0, atol=1e-12)
         # and R_d is a rotation whose b1 lies in the plane of b3_d and b1_c (Lee's construction)
         r_d = np.array(pos.desired_rotation).reshape(3, 3)

@@ -26,7 +26,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from quad_common import graph  # noqa: E402
-from quad_common.records import RunRecord  # noqa: E402
+from quad_common.records import TIME_KEYS_PER_SECOND, RunRecord  # noqa: E402
 from quad_common.rotations import euler_from_quaternion_xyzw  # noqa: E402
 
 from .metrics import USED_PARAMETERS, align, true_disturbance, truth_topic  # noqa: E402
@@ -198,7 +198,7 @@ def fig9_observers(runs: Sequence[Run]) -> Figure:
                 # one axis of the truth at a time: the line keeps its own copy of it
                 keys, truth = true_disturbance(rec, run.metric_params(), kind, k)
                 if t_true is None:
-                    t_true = keys / 1e6
+                    t_true = keys / TIME_KEYS_PER_SECOND
                 ax.plot(t_true, truth, color='black' if len(runs) == 1 else None,
                         lw=0.9, label='true' if len(runs) == 1 else f'{run.name} true')
                 del keys, truth
@@ -222,7 +222,7 @@ def fig10_error(runs: Sequence[Run]) -> Figure:
         keys, (io, ir) = align(run.record, state, 'reference')
         e = (run.record.columns(state, ('x', 'y', 'z'))[io]
              - run.record.columns('reference', ('x', 'y', 'z'))[ir])
-        ax.plot(keys / 1e6, np.sqrt(np.sum(e * e, axis=1)), lw=1.0,
+        ax.plot(keys / TIME_KEYS_PER_SECOND, np.sqrt(np.sum(e * e, axis=1)), lw=1.0,
                 label=_label(run, runs, '|e|'))
     ax.set_ylabel('position error [m]')
     ax.set_yscale('log')

@@ -27,7 +27,7 @@ import numpy as np
 
 from quad_common import graph
 from quad_common.hashing import parameter_hash, plain
-from quad_common.records import RunRecord
+from quad_common.records import TIME_KEYS_PER_SECOND, RunRecord, time_key, time_keys
 from quad_common.rotations import (
     euler_from_quaternion_xyzw,
     rotation_matrix_from_quaternion_xyzw,
@@ -45,13 +45,8 @@ SPEC_KEYS = ('rmse_3d', 'rmse_3d_after_5s', 'rmse_3d_wind', 'rmse_3d_calm', 'max
 USED_PARAMETERS = ('mass', 'gravity', 'inertia_xx', 'inertia_yy', 'inertia_zz', 'wind_start',
                    'wind_end', 'time_step')
 
-_US = 1e6  # stamp resolution for matching: 1 microsecond
 #: Rows per block where a metric builds per-step temporaries (rotation matrices).
 BLOCK_ROWS = 4096
-
-
-def _keys(stamps: np.ndarray) -> np.ndarray:
-    return np.round(np.asarray(stamps, dtype=float) * _US).astype(np.int64)
 
 
 def align(record: RunRecord, *topic_names: str) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -60,7 +55,7 @@ def align(record: RunRecord, *topic_names: str) -> tuple[np.ndarray, list[np.nda
     common: np.ndarray | None = None
     firsts = []
     for name in topic_names:
-        keys, first = np.unique(_keys(record.stamps.get(name, np.zeros(0))), return_index=True)
+        keys, first = np.unique(time_keys(record.stamps.get(name, np.zeros(0))), return_index=True)
         firsts.append((keys, first))
         common = keys if common is None else np.intersect1d(common, keys, assume_unique=True)
     assert common is not None
@@ -182,8 +177,8 @@ class RunContext:
     def __init__(self, record: RunRecord, params: Mapping[str, Any]) -> None:
         self.record = record
         self.p, self.defaulted = _merged_params(params)
-        self.w0 = round(self.p['wind_start'] * _US)
-        self.w1 = round(self.p['wind_end'] * _US)
+        self.w0 = time_key(self.p['wind_start'])
+        self.w1 = time_key(self.p['wind_end'])
         self.run = record.meta.get('run') or {}
         self.truth = truth_topic(record)
         bag_params = record.meta.get('parameters')
@@ -241,7 +236,7 @@ def _rmse_3d(c: RunContext) -> float | None:
 
 @metric('rmse_3d_after_5s', 'm', '3-D position RMSE over t >= 5 s')
 def _rmse_3d_after_5s(c: RunContext) -> float | None:
-    return _rms_norm(c.e[c.keys >= round(5.0 * _US)])
+    return _rms_norm(c.e[c.keys >= time_key(5.0)])
 
 
 @metric('rmse_3d_wind', 'm', '3-D position RMSE inside the wind window')
@@ -442,15 +437,15 @@ def _control_effort(record: RunRecord, p: Mapping[str, Any]) -> float | None:
     if not _n(record, 'control') or not _n(record, state):
         return None
     t_odo = record.stamps[state]
-    k0, k1 = round(t_odo[0] * _US), round(t_odo[-1] * _US)
-    keys, first = np.unique(_keys(record.stamps['control']), return_index=True)
+    k0, k1 = time_key(t_odo[0]), time_key(t_odo[-1])
+    keys, first = np.unique(time_keys(record.stamps['control']), return_index=True)
     sel = (keys >= k0) & (keys < k1)
     keys, rows = keys[sel], first[sel]
     if not len(keys):
         return 0.0
     u = record.columns('control', ('fz', 'tx', 'ty', 'tz'))[rows]
     u = u - np.array([p['mass'] * p['gravity'], 0.0, 0.0, 0.0])
-    edges = np.append(keys, k1).astype(float) / _US
+    edges = np.append(keys, k1).astype(float) / TIME_KEYS_PER_SECOND
     dt = np.diff(edges)
     return float(np.sum(np.sum(u * u, axis=1) * dt))
 
@@ -467,7 +462,7 @@ def _observer_rmse(record: RunRecord, p: Mapping[str, Any], w0: int, w1: int):
                                 ('attitude_observer', names_att, ang)):
         if not _n(record, topic):
             continue
-        ko, ido = np.unique(_keys(record.stamps[topic]), return_index=True)
+        ko, ido = np.unique(time_keys(record.stamps[topic]), return_index=True)
         common, ia, ib = np.intersect1d(kd, ko, assume_unique=True, return_indices=True)
         mask = (common >= w0) & (common < w1)
         for key, field, col in names:

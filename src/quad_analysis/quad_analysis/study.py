@@ -117,6 +117,7 @@ def budget_efforts(record, p: Mapping[str, Any], until: float = math.inf
     """
     import numpy as np
 
+    from quad_common.records import time_key
     from quad_common.rotations import rotation_matrix_from_quaternion_xyzw
 
     from .metrics import align, truth_topic
@@ -126,7 +127,7 @@ def budget_efforts(record, p: Mapping[str, Any], until: float = math.inf
     keys, (ic, iq) = align(record, 'control', state)
     ic, iq = ic[:-1], iq[:-1]          # the last published step is not integrated
     if math.isfinite(until):
-        keep = keys[:-1] < round(until * 1e6)   # keys are integer microseconds
+        keep = keys[:-1] < time_key(until)
         ic, iq = ic[keep], iq[keep]
     u = record.columns('control', ('fz', 'tx', 'ty', 'tz'))[ic]
     q = record.columns(state, ('qx', 'qy', 'qz', 'qw'))[iq]

@@ -199,10 +199,11 @@ def _rmse_last(record, seconds: float) -> float | None:
     import numpy as np
 
     from quad_analysis.metrics import position_errors
+    from quad_common.records import time_key
     keys, e = position_errors(record)
     if not len(keys):
         return None
-    sel = keys >= keys[-1] - round(seconds * 1e6)
+    sel = keys >= keys[-1] - time_key(seconds)
     return float(np.sqrt(np.mean(np.sum(e[sel] ** 2, axis=1))))
 
 

@@ -10,6 +10,7 @@ from typing import Any, Callable, NamedTuple, Sequence
 
 from .finite import first_non_finite
 from .layouts import MessageError
+from .rotations import rotation_from_quaternion_wxyz
 from .topics import ODOMETRY_TYPE
 
 #: A published quaternion must have unit norm within this (double precision after RK4 and
@@ -43,12 +44,8 @@ def measure(row: Sequence[float]) -> Measurement:
     norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
         raise MessageError(f'odometry quaternion is not unit (norm {norm:.9g})')
-    xx, yy, zz = qx * qx, qy * qy, qz * qz
-    xy, xz, yz = qx * qy, qx * qz, qy * qz
-    wx, wy, wz = qw * qx, qw * qy, qw * qz
-    r00, r01, r02 = 1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)
-    r10, r11, r12 = 2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)
-    r20, r21, r22 = 2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)
+    rotation = rotation_from_quaternion_wxyz(qw, qx, qy, qz)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation
     velocity = (r00 * vbx + r01 * vby + r02 * vbz,
                 r10 * vbx + r11 * vby + r12 * vbz,
                 r20 * vbx + r21 * vby + r22 * vbz)
@@ -69,8 +66,7 @@ def measure(row: Sequence[float]) -> Measurement:
     if bad is not None:
         raise MessageError(f'odometry velocity or rates too large: derived value {bad}')
     return Measurement((x, y, z), velocity, (roll, pitch, yaw), (roll_rate, pitch_rate, yaw_rate),
-                       (p, q, r), (r02, r12, r22),
-                       (r00, r01, r02, r10, r11, r12, r20, r21, r22))
+                       (p, q, r), (r02, r12, r22), rotation)
 
 
 def input_view(msg_type: str) -> Callable[[Any], Any] | None:

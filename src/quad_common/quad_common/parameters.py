@@ -264,12 +264,19 @@ register_group('vehicle', VEHICLE)
 register_group('lockstep', LOCKSTEP, (check_at_least_one_step,))
 
 
+#: The largest observer bandwidth per step, w0 dt (SPEC section 6: the closed loop was seen
+#: to diverge at w0 dt = 1.2 although the observer alone is stable there, well before
+#: |eig| = 1); the parameter check and ``quad_control.eso`` both refuse more.
+MAX_OBSERVER_BANDWIDTH_STEP = 0.5
+
+
 def check_observer_bandwidth(name: str, values: Mapping[str, Any]) -> None:
-    """Refuse w0 dt > 0.5 (SPEC section 6: the closed loop diverges well before |eig| = 1)."""
+    """Refuse w0 dt > ``MAX_OBSERVER_BANDWIDTH_STEP``."""
     w0, dt = values[name], values['time_step']
-    if w0 * dt > 0.5:
-        raise ParameterError(name, w0, f'w0 * time_step <= 0.5, i.e. w0 <= {0.5 / dt:g} rad/s '
-                             f'at time_step = {dt:g} s')
+    limit = MAX_OBSERVER_BANDWIDTH_STEP
+    if w0 * dt > limit:
+        raise ParameterError(name, w0, f'w0 * time_step <= {limit:g}, i.e. w0 <= '
+                             f'{limit / dt:g} rad/s at time_step = {dt:g} s')
 
 
 def check_horizons(values: Mapping[str, Any], pairs: Iterable[tuple[str, str]]) -> None:

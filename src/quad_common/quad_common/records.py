@@ -19,6 +19,20 @@ import numpy as np
 from . import topics
 
 #: Record columns by topic key.
+#: Stamps of different topics are matched by their time key, integer microseconds.
+TIME_KEYS_PER_SECOND = 1e6
+
+
+def time_key(t: float) -> int:
+    """The time key of a time ``t`` (s): ``round(t * 1e6)``, integer microseconds."""
+    return round(t * TIME_KEYS_PER_SECOND)
+
+
+def time_keys(stamps: Any) -> np.ndarray:
+    """The time keys of stamps (s), as ``time_key`` of each: an int64 array."""
+    return np.round(np.asarray(stamps, dtype=float) * TIME_KEYS_PER_SECOND).astype(np.int64)
+
+
 RECORD_FIELDS: dict[str, tuple[str, ...]] = {t.key: t.fields for t in topics.STEP_TOPICS}
 
 

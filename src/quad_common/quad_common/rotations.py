@@ -7,14 +7,16 @@ orders meet in this project, so every function says which one it takes or return
 * ``wxyz`` -- scalar first, the plant's state order;
 * ``xyzw`` -- ROS order (``geometry_msgs/Quaternion``, ``nav_msgs/Odometry``), the analysis.
 
-The ``*_wxyz`` functions work on Python floats (the plant's hot path, no numpy); the
-``*_xyzw`` ones accept scalars or numpy arrays of any common shape, element-wise.
+The ``*_wxyz`` functions, ``quaternion_product_xyzw`` and ``rotation_from_euler`` work on
+Python floats (the hot paths, no numpy); the other ``*_xyzw`` ones and
+``rotation_matrix_from_euler`` accept scalars or numpy arrays of any common shape,
+element-wise.
 ``wrap_angle`` accepts either.  No ROS import.
 """
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -48,6 +50,33 @@ def rotation_from_quaternion_wxyz(qw: float, qx: float, qy: float, qz: float
     return (1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
             2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
             2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy))
+
+
+def quaternion_product_wxyz(aw: float, ax: float, ay: float, az: float,
+                            bw: float, bx: float, by: float, bz: float
+                            ) -> tuple[float, float, float, float]:
+    """Hamilton product ``a (x) b`` as (w, x, y, z): rotation ``b`` first, then ``a``."""
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def quaternion_product_xyzw(a: Sequence[float], b: Sequence[float]
+                            ) -> tuple[float, float, float, float]:
+    """Hamilton product ``a (x) b`` of (x, y, z, w) quaternions, as (x, y, z, w)."""
+    w, x, y, z = quaternion_product_wxyz(a[3], a[0], a[1], a[2], b[3], b[0], b[1], b[2])
+    return (x, y, z, w)
+
+
+def rotation_from_euler(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (SPEC eq 1), row-major 9 floats."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+            -sp, cp * sr, cp * cr)
 
 
 # --- numpy, ROS order (analysis, tests) -----------------------------------------------------

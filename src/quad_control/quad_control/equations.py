@@ -6,6 +6,8 @@ from typing import Sequence
 
 import numpy as np
 
+from quad_common.finite import clamp
+
 
 def integral_error_model(dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Integral error model of eq 17 with B = b B0: state [e, e', integral e]."""
@@ -19,7 +21,8 @@ def double_integrator_model(dt: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def clip_unit(v: float) -> float:
-    return -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+    """``v`` clamped to [-1, 1] (the argument of an ``asin``)."""
+    return clamp(v, -1.0, 1.0)
 
 
 def reference_angles(ux: float, uy: float, yaw: float, max_tilt: float) -> tuple[float, float]:

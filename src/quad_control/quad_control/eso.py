@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
+from quad_common.parameters import MAX_OBSERVER_BANDWIDTH_STEP
 from quad_control.linalg import matmul, solve
 
-#: SPEC section 6: the closed loop was seen to diverge at w0 dt = 1.2 although the observer
-#: alone is stable there, so bandwidths beyond w0 dt = 0.5 are refused.
-MAX_BANDWIDTH_STEP = 0.5
+#: Bandwidths beyond this w0 dt are refused (``quad_common.parameters``, SPEC section 6).
+MAX_BANDWIDTH_STEP = MAX_OBSERVER_BANDWIDTH_STEP
 
 
 class ObserverError(ValueError):

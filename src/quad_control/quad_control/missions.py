@@ -36,6 +36,7 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
+from quad_common.finite import clamp
 from quad_common.samples import ReferenceSample
 
 #: Axes of a plan: x, y, z (m) and yaw (rad, unwrapped).
@@ -158,7 +159,7 @@ class Quintic:
 
     def state(self, t: float) -> State:
         """Position, velocity, acceleration at ``t`` (clamped to the segment)."""
-        s = min(max(t - self.t0, 0.0), self.duration)
+        s = clamp(t - self.t0, 0.0, self.duration)
         p, v, a = [], [], []
         for c0, c1, c2, c3, c4, c5 in self.coefficients:
             p.append(c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5)))))

@@ -63,16 +63,6 @@ def transpose_matvec(a: Sequence[float], v: Sequence[float]) -> Vec:
             a[2] * v[0] + a[5] * v[1] + a[8] * v[2])
 
 
-def rotation_from_euler(roll: float, pitch: float, yaw: float) -> Mat:
-    """``Rz(yaw) Ry(pitch) Rx(roll)``, row-major (eq 1)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-            -sp, cp * sr, cp * cr)
-
-
 def euler_from_rotation(r: Sequence[float]) -> Vec:
     """ZYX roll, pitch, yaw of ``r`` (the same formulas as ``quad_common.measurement``)."""
     return (math.atan2(r[7], r[8]), math.asin(max(-1.0, min(1.0, -r[6]))),

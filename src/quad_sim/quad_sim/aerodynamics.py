@@ -12,9 +12,6 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-#: Rotor hub positions in base_link divided by the arm length: +x, -y, -x, +y (SPEC section 2).
-ROTOR_DIRECTIONS = ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
-
 
 def rotor_wind_effect(rho_area2: float, k_drag: float, mu: float, arm: float,
                       air_body: Sequence[float], rates: Sequence[float],

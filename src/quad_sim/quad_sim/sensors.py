@@ -65,7 +65,7 @@ import numpy as np
 from quad_common.interfaces import SensorModel
 from quad_common.parameters import SEED, ParamSpec
 from quad_common.registry import Registry
-from quad_common.rotations import rotation_from_quaternion_wxyz
+from quad_common.rotations import quaternion_product_wxyz, rotation_from_quaternion_wxyz
 from quad_common.samples import OdometryRow
 
 #: Second word of the noise generator's seed, ``default_rng([seed, SENSOR_STREAM])``: a
@@ -196,11 +196,7 @@ class NoisySensor:
             half = 0.5 * angle
             s = math.sin(half) / angle
             dw, dx, dy, dz = math.cos(half), s * tx, s * ty, s * tz
-            # q (x) dq (Hamilton product, q and dq as w, x, y, z)
-            mw = qw * dw - qx * dx - qy * dy - qz * dz
-            mx = qw * dx + qx * dw + qy * dz - qz * dy
-            my = qw * dy - qx * dz + qy * dw + qz * dx
-            mz = qw * dz + qx * dy - qy * dx + qz * dw
+            mw, mx, my, mz = quaternion_product_wxyz(qw, qx, qy, qz, dw, dx, dy, dz)  # q (x) dq
             norm = math.sqrt(mw * mw + mx * mx + my * my + mz * mz)
             qw, qx, qy, qz = mw / norm, mx / norm, my / norm, mz / norm
         return OdometryRow(x + bpx + sp * n[0], y + bpy + sp * n[1], z + bpz + sp * n[2],

@@ -1,9 +1,10 @@
 """Vehicle constants (Table 1 of Lv, Yang, Chai 2019) as a small immutable config."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
+
+from quad_common.rotors import hover_speed
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,7 @@ class VehicleConfig:
     @property
     def hover_rotor_speed(self) -> float:
         """w_hover = sqrt(m g / (4 lambda)), about 238 rad/s with Table 1."""
-        return math.sqrt(self.mass * self.gravity / (4.0 * self.thrust_coefficient))
+        return hover_speed(self.mass, self.gravity, self.thrust_coefficient)
 
     @property
     def hover_thrust(self) -> float:

@@ -10,34 +10,20 @@ from __future__ import annotations
 import math
 from typing import Any, Generic, Hashable, Iterable, Sequence, TypeVar
 
+from quad_common.finite import clamp
+from quad_common.rotations import quaternion_product_xyzw
+from quad_common.rotors import ARM_YAWS, ROTOR_DIRECTIONS
 from quad_common.steps import StepSequence
 
 Vec = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 Rgba = tuple[float, float, float, float]
 
-#: Direction of rotor i (1..4) from the centre in base_link, SPEC section 2 ("+" frame):
-#: rotor 1 at +x, rotor 2 at -y, rotor 3 at -x, rotor 4 at +y, each at ``arm_length``.
-ROTOR_DIRECTIONS: tuple[Vec, ...] = ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-1.0, 0.0, 0.0),
-                                     (0.0, 1.0, 0.0))
-#: Yaw of each arm in base_link (the angle of its direction from +x).
-ARM_YAWS = (0.0, -0.5 * math.pi, math.pi, 0.5 * math.pi)
-
 #: Colour of a rotor whose speed was clamped at the limit (magenta: not on the blue-red scale).
 SATURATED: Rgba = (1.0, 0.0, 1.0, 1.0)
 
 
 # --- rotations -------------------------------------------------------------------------------
-def quaternion_multiply_xyzw(a: Sequence[float], b: Sequence[float]) -> Quat:
-    """Hamilton product ``a * b`` (rotation ``b`` first, then ``a``)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz)
-
-
 def axis_angle_quaternion_xyzw(axis: Sequence[float], angle: float) -> Quat:
     """Rotation by ``angle`` (rad) about the unit vector ``axis``."""
     s = math.sin(0.5 * angle)
@@ -76,7 +62,7 @@ def rotor_positions(position: Sequence[float], q: Sequence[float], arm_length: f
 #: and then yawing by ``ARM_YAWS[i]`` lays it along arm i.
 _Z_TO_X = axis_angle_quaternion_xyzw((0.0, 1.0, 0.0), 0.5 * math.pi)
 ARM_ORIENTATIONS: tuple[Quat, ...] = tuple(
-    quaternion_multiply_xyzw(axis_angle_quaternion_xyzw((0.0, 0.0, 1.0), yaw), _Z_TO_X)
+    quaternion_product_xyzw(axis_angle_quaternion_xyzw((0.0, 0.0, 1.0), yaw), _Z_TO_X)
     for yaw in ARM_YAWS)
 
 
@@ -85,13 +71,8 @@ def arm_poses(position: Sequence[float], q: Sequence[float], arm_length: float
     """(centre, orientation) in world of a cylinder along each arm, centre to rotor i."""
     half = 0.5 * arm_length
     return tuple((body_to_world(position, q, (half * d[0], half * d[1], 0.0)),
-                  quaternion_multiply_xyzw(q, arm))
+                  quaternion_product_xyzw(q, arm))
                  for d, arm in zip(ROTOR_DIRECTIONS, ARM_ORIENTATIONS))
-
-
-def hover_speed(mass: float, gravity: float, thrust_coefficient: float) -> float:
-    """Rotor speed at hover, ``sqrt(m g / (4 lambda))`` (SPEC section 2: about 238 rad/s)."""
-    return math.sqrt(mass * gravity / (4.0 * thrust_coefficient))
 
 
 def rotor_radius(rotor_area: float) -> float:
@@ -104,7 +85,7 @@ def rotor_colour(speed: float, hover: float, span: float, saturated: bool = Fals
     (clamped beyond); magenta when the plant clamped the rotor speeds this step."""
     if saturated:
         return SATURATED
-    s = max(-1.0, min(1.0, (speed - hover) / span))
+    s = clamp((speed - hover) / span, -1.0, 1.0)
     if s <= 0.0:
         return (1.0 + s, 1.0 + s, 1.0, 1.0)
     return (1.0, 1.0 - s, 1.0 - s, 1.0)

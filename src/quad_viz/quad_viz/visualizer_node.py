@@ -37,6 +37,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from quad_common import graph, topics
 from quad_common.layouts import MessageError
+from quad_common.rotors import hover_speed
 from quad_common.steps import StepSequence, step_count
 from quad_ros import cdr, codecs
 from quad_ros.lockstep import message_class
@@ -95,7 +96,7 @@ class VisualizerNode(RunState, Node):
         last_step = step_count(p['duration'], self.dt)
         self.sim_clock = guard_sim_time(self, self.dt, last_step)
         self.arm_length = p['arm_length']
-        self.hover_speed = geo.hover_speed(p['mass'], p['gravity'], p['thrust_coefficient'])
+        self.hover_speed = hover_speed(p['mass'], p['gravity'], p['thrust_coefficient'])
         self.colour_span = p['rotor_colour_span']
         self.arrow_scale = p['wind_arrow_scale']
         #: frames published, and the step of the last one

@@ -14,7 +14,8 @@ import random
 import numpy as np
 import pytest
 
-from quad_common.rotations import rotation_matrix_from_quaternion_xyzw
+from quad_common.rotations import quaternion_product_xyzw, rotation_matrix_from_quaternion_xyzw
+from quad_common.rotors import hover_speed
 from quad_common.steps import StepSequence
 from quad_viz import geometry as geo
 
@@ -79,16 +80,15 @@ def test_quaternion_product_composes_rotations():
     b = geo.axis_angle_quaternion_xyzw((1.0, 0.0, 0.0), 0.5 * math.pi)
     v = (0.0, 1.0, 0.0)
     # b first: y -> z, then a (yaw 90 deg) leaves z: the product maps y to z
-    close(geo.rotate_xyzw(geo.quaternion_multiply_xyzw(a, b), v), (0.0, 0.0, 1.0))
+    close(geo.rotate_xyzw(quaternion_product_xyzw(a, b), v), (0.0, 0.0, 1.0))
     close(geo.rotate_xyzw(a, geo.rotate_xyzw(b, v)), (0.0, 0.0, 1.0))
     close(geo.yaw_quaternion_xyzw(math.pi), (0.0, 0.0, 1.0, 0.0))
 
 
 def test_hover_speed_and_rotor_radius_from_table_1():
     # sqrt(0.74 * 9.81 / (4 * 3.2e-5)) = sqrt(56714.0625) = 238.147... (SPEC: about 238)
-    assert geo.hover_speed(0.74, 9.81, 3.2e-5) == pytest.approx(math.sqrt(56714.0625),
-                                                               rel=1e-15)
-    assert 238.1 < geo.hover_speed(0.74, 9.81, 3.2e-5) < 238.2
+    assert hover_speed(0.74, 9.81, 3.2e-5) == pytest.approx(math.sqrt(56714.0625), rel=1e-15)
+    assert 238.1 < hover_speed(0.74, 9.81, 3.2e-5) < 238.2
     assert geo.rotor_radius(0.01) == pytest.approx(0.0564189583547756, rel=1e-12)
 
 

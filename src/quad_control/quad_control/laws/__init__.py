@@ -11,6 +11,7 @@ from typing import Any, Mapping
 
 from quad_common.interfaces import AttitudeLaw, PositionLaw
 from quad_common.parameters import (
+    MAX_OBSERVER_BANDWIDTH_STEP,
     bool_spec,
     check_observer_bandwidth,
     check_ordered,
@@ -53,8 +54,8 @@ POSITION_CONTROLLER = (
     POSITION_LAWS.selector('position_controller', 'eso_mpc',
                            "position law ('eso_mpc': the paper's)"),
     ESO_ENABLED,
-    float_spec('position_eso_bandwidth', 20.0, 'position observer bandwidth w0 (w0 dt <= 0.5)',
-               'rad/s', 0.1, 1e4),
+    float_spec('position_eso_bandwidth', 20.0, f'position observer bandwidth w0 (w0 dt <= '
+               f'{MAX_OBSERVER_BANDWIDTH_STEP:g})', 'rad/s', 0.1, 1e4),
     ESO_DISCRETISATION,
     float_spec('max_tilt', 0.6, 'limit on the reference roll and pitch', 'rad', 0.01, 1.5),
     float_spec('min_thrust', 0.0, 'lower bound on U1 (OSQP variant and clipping)', 'N', 0.0,
@@ -66,8 +67,8 @@ ATTITUDE_CONTROLLER = (
     ATTITUDE_LAWS.selector('attitude_controller', 'eso_mpc',
                            "attitude law ('eso_mpc': the paper's)"),
     ESO_ENABLED,
-    float_spec('attitude_eso_bandwidth', 40.0, 'attitude observer bandwidth w0 (w0 dt <= 0.5)',
-               'rad/s', 0.1, 1e4),
+    float_spec('attitude_eso_bandwidth', 40.0, f'attitude observer bandwidth w0 (w0 dt <= '
+               f'{MAX_OBSERVER_BANDWIDTH_STEP:g})', 'rad/s', 0.1, 1e4),
     ESO_DISCRETISATION,
 )
 

@@ -59,6 +59,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
+from quad_common.finite import clamp
 from quad_common.measurement import Measurement
 from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
 from quad_common.rotations import wrap_angle
@@ -107,10 +108,6 @@ def _own(params: Mapping[str, Any], specs: tuple[ParamSpec, ...]) -> dict[str, A
     return resolve(specs, {s.name: params[s.name] for s in specs if s.name in params})
 
 
-def _clip(v: float, lo: float, hi: float) -> float:
-    return lo if v < lo else (hi if v > hi else v)
-
-
 def indi_torque(tau_f: Sequence[float], alpha_cmd: Sequence[float], alpha_f: Sequence[float],
                 inertia: Sequence[float]) -> Vec3:
     """Smeur et al. (2016) increment: ``tau = tau_f + I (alpha_cmd - alpha_f)``."""
@@ -139,7 +136,7 @@ def mixer_applied(control: Sequence[float], lam: float, mu: float, arm: float,
     yaw = control[3] / mu
     odd, even = 0.5 * (total - yaw), 0.5 * (total + yaw)
     raw = (0.5 * (odd - pitch), 0.5 * (even - roll), 0.5 * (odd + pitch), 0.5 * (even + roll))
-    s1, s2, s3, s4 = (_clip(s, 0.0, w_max_sq) for s in raw)
+    s1, s2, s3, s4 = (clamp(s, 0.0, w_max_sq) for s in raw)
     if (s1, s2, s3, s4) == raw:
         return (control[0], control[1], control[2], control[3]), False
     return (lam * (s1 + s2 + s3 + s4), lam * arm * (s4 - s2), lam * arm * (s3 - s1),
@@ -203,7 +200,7 @@ class IndiPositionLaw:
                  ay + kp[1] * (y - pos[1]) + kd[1] * (vy - vel[1]),
                  az + kp[2] * (z - pos[2]) + kd[2] * (vz - vel[2]))
         t_cmd = indi_thrust(t_f, a_cmd, a_f, self.mass)
-        thrust = _clip(t_cmd[0] * b3[0] + t_cmd[1] * b3[1] + t_cmd[2] * b3[2],
+        thrust = clamp(t_cmd[0] * b3[0] + t_cmd[1] * b3[1] + t_cmd[2] * b3[2],
                        self.min_thrust, self.max_thrust)
         n = norm(t_cmd)
         b3_d = (0.0, 0.0, 1.0) if n == 0.0 else (t_cmd[0] / n, t_cmd[1] / n, t_cmd[2] / n)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.finite import clamp
 from quad_common.measurement import Measurement
 from quad_common.parameters import list_spec
 from quad_common.rotations import wrap_angle
@@ -64,7 +65,7 @@ class PidPositionLaw:
         for i, (kp, kd, ki) in enumerate(self.gains):
             acc.append(a_ref[i] - kp * e[i] - kd * de[i] - ki * integral[i] - disturbance[i])
         uz = meas.thrust_axis[2]
-        thrust = min(max(m * (acc[2] + g) / uz, self.min_thrust), self.max_thrust)
+        thrust = clamp(m * (acc[2] + g) / uz, self.min_thrust, self.max_thrust)
         if thrust <= 0.0:  # no thrust, no direction to steer: ask for level attitude
             ux = uy = 0.0
         else:

@@ -50,8 +50,10 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from quad_common.finite import clamp
 from quad_common.measurement import Measurement
 from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
+from quad_common.rotations import rotation_from_euler
 from quad_common.samples import (
     AttitudeCommand,
     AttitudeSetpoint,
@@ -69,7 +71,6 @@ from ..so3 import (
     euler_from_rotation,
     limit_tilt,
     norm,
-    rotation_from_euler,
 )
 
 SE3_POSITION_PARAMETERS: tuple[ParamSpec, ...] = (
@@ -101,10 +102,6 @@ PARAMETERS = SE3_POSITION_PARAMETERS + SE3_ATTITUDE_PARAMETERS
 def _own(params: Mapping[str, Any], specs: tuple[ParamSpec, ...]) -> dict[str, Any]:
     """This law's parameters from the host's (validated again; defaults where absent)."""
     return resolve(specs, {s.name: params[s.name] for s in specs if s.name in params})
-
-
-def _clip(v: float, lo: float, hi: float) -> float:
-    return lo if v < lo else (hi if v > hi else v)
 
 
 class SE3PositionLaw:
@@ -148,9 +145,9 @@ class SE3PositionLaw:
                     for i in range(3))
         lim = self.integral_limit
         for i in range(3):
-            s[i] = _clip(s[i] + self.dt * e_x[i], -lim, lim)
+            s[i] = clamp(s[i] + self.dt * e_x[i], -lim, lim)
         b3 = meas.thrust_axis
-        thrust = _clip(f_d[0] * b3[0] + f_d[1] * b3[1] + f_d[2] * b3[2],
+        thrust = clamp(f_d[0] * b3[0] + f_d[1] * b3[1] + f_d[2] * b3[2],
                        self.min_thrust, self.max_thrust)
         n = norm(f_d)
         b3_d = (0.0, 0.0, 1.0) if n == 0.0 else (f_d[0] / n, f_d[1] / n, f_d[2] / n)

@@ -144,24 +144,16 @@ class NoisySensor:
     """Gaussian noise, constant bias and a whole-step latency (see the module docstring)."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        self.sigmas = (float(params.get('sensor_position_noise', 0.0)),
-                       float(params.get('sensor_velocity_noise', 0.0)),
-                       float(params.get('sensor_attitude_noise', 0.0)),
-                       float(params.get('sensor_rate_noise', 0.0)))
-        self.biases = tuple(tuple(float(b) for b in params.get(name, (0.0, 0.0, 0.0)))
-                            for name in ('sensor_position_bias', 'sensor_velocity_bias',
-                                         'sensor_attitude_bias', 'sensor_rate_bias'))
-        for b in self.biases:
-            if len(b) != 3:
-                raise ValueError(f'a sensor bias needs 3 components, got {b!r}')
-        self.latency = int(params.get('sensor_latency_steps', 0))
-        if self.latency < 0:
-            raise ValueError(f'sensor_latency_steps must be >= 0, got {self.latency}')
-        self.scope = str(params.get('sensor_latency_scope', 'all'))
-        if self.scope not in LATENCY_SCOPES:
-            raise ValueError(f'sensor_latency_scope must be one of {", ".join(LATENCY_SCOPES)}, '
-                             f'got {self.scope!r}')
-        self.seed = int(params['seed'])
+        # validated by the host (NOISY_PARAMETERS): floats, 3-tuples, the allowed scope
+        self.sigmas = tuple(params[name] for name in (
+            'sensor_position_noise', 'sensor_velocity_noise', 'sensor_attitude_noise',
+            'sensor_rate_noise'))
+        self.biases = tuple(tuple(params[name]) for name in (
+            'sensor_position_bias', 'sensor_velocity_bias', 'sensor_attitude_bias',
+            'sensor_rate_bias'))
+        self.latency = params['sensor_latency_steps']
+        self.scope = params['sensor_latency_scope']
+        self.seed = params['seed']
         sp, sv, sa, sr = self.sigmas
         self.covariance = (_diagonal6(sp * sp, sa * sa), _diagonal6(sv * sv, sr * sr))
         self.reset()

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from quad_common.interfaces import SensorModel
-from quad_common.parameters import resolve
+from quad_common.parameters import ParameterError, resolve
 from quad_common.rotations import rotation_from_quaternion_wxyz
 from quad_common.samples import OdometryRow
 from quad_sim.sensors import (
@@ -156,9 +156,13 @@ def test_translation_scope_delays_position_and_velocity_only():
     assert none == base
 
 
-def test_unknown_latency_scope_is_refused():
-    with pytest.raises(ValueError, match='sensor_latency_scope'):
-        NoisySensor({**params(**SIGMAS), 'sensor_latency_scope': 'pose'})
+@pytest.mark.parametrize('name, value', [('sensor_latency_scope', 'pose'),
+                                         ('sensor_latency_steps', -1),
+                                         ('sensor_position_bias', (1.0, 2.0))])
+def test_invalid_noise_parameters_are_refused_by_their_specs(name, value):
+    """The host validates the model's parameters (``NOISY_PARAMETERS``), once."""
+    with pytest.raises(ParameterError, match=name):
+        params(**SIGMAS, **{name: value})
 
 
 def test_same_seed_same_noise_and_channels_independent_of_other_sigmas():

@@ -65,8 +65,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from quad_common.parameters import ParameterError
-
 #: metres per foot (MIL-HDBK-1797 altitude and scale lengths are in feet).
 FEET = 0.3048
 
@@ -76,13 +74,13 @@ _SQRT3 = math.sqrt(3.0)
 _C = 2.0 - _SQRT3             # P0[1][1], stationary variance of x2 / sigma^2 ('mil' v, w)
 _TIME_EPS = 1e-9              # s: a time this close below a window bound counts as the bound
 _BLOCK_STEPS = 1024           # steps of unit normals drawn at once
-_FORMS = ('paper', 'mil')
 _ZERO3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
 class DrydenConfig:
-    """Parameters of the Dryden generator (names of the ROS parameters in brackets).
+    """Parameters of the Dryden generator (names of the ROS parameters in brackets), as the
+    wind node validated them (``quad_wind.models``: the specs and the window's cross-check).
 
     form: 'paper' or 'mil' (the wind model 'dryden_paper' or 'dryden_mil'); w20: wind speed at
     20 ft, m/s, sets the intensities [w20]; mean_wind: world ENU m/s [mean_wind]; wind_start,
@@ -98,37 +96,6 @@ class DrydenConfig:
     min_airspeed: float
     seed: int
     time_step: float
-
-    def __post_init__(self) -> None:
-        if self.form not in _FORMS:
-            raise ParameterError('wind_model', f'dryden_{self.form}',
-                                 "one of 'dryden_paper', 'dryden_mil'")
-        mean = tuple(float(x) for x in self.mean_wind)
-        if len(mean) != 3 or not all(math.isfinite(x) for x in mean):
-            raise ParameterError('mean_wind', self.mean_wind, 'a list of 3 finite numbers')
-        object.__setattr__(self, 'mean_wind', mean)
-        for name, attr, low in (('w20', 'w20', 0.0), ('wind_start', 'wind_start', None),
-                                ('wind_end', 'wind_end', None),
-                                ('min_airspeed', 'min_airspeed', 0.0),
-                                ('time_step', 'time_step', 0.0)):
-            value = getattr(self, attr)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ParameterError(name, value, 'a finite number')
-            value = float(value)
-            strict = attr in ('min_airspeed', 'time_step')
-            if low is not None and (value < low or (strict and value == low)):
-                raise ParameterError(name, value, f"a number {'>' if strict else '>='} {low:g}")
-            object.__setattr__(self, attr, value)
-        if self.wind_end < self.wind_start:
-            raise ParameterError('wind_end', self.wind_end,
-                                 f'a time >= wind_start = {self.wind_start:g} s')
-        seed: Any = self.seed      # the raw value: a float or anything until checked here
-        if isinstance(seed, float) and seed.is_integer():
-            seed = int(seed)
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ParameterError('seed', self.seed, 'a non-negative integer')
-        object.__setattr__(self, 'seed', seed)
 
     @classmethod
     def from_params(cls, values: Mapping[str, Any], form: str) -> 'DrydenConfig':

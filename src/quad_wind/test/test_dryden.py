@@ -449,14 +449,14 @@ def test_gust_is_a_one_cosine_ramp_then_held():
     assert at(3.0) == WindSample(1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@pytest.mark.parametrize('field, value', [('form', 'dryden'), ('time_step', 0.0),
-                                          ('min_airspeed', 0.0), ('w20', -1.0),
-                                          ('wind_end', 5.0), ('seed', -1),
-                                          ('mean_wind', (1.0, 2.0))])
-def test_config_rejects_invalid(field, value):
-    good = dict(form='paper', w20=10.0, mean_wind=(0.0, 0.0, 0.0), wind_start=10.0,
-                wind_end=25.0, min_airspeed=2.0, seed=1, time_step=0.01)
-    DrydenConfig(**good)
-    good[field] = value
-    with pytest.raises(ParameterError):
-        DrydenConfig(**good)
+@pytest.mark.parametrize('name, value', [('wind_model', 'dryden'), ('time_step', 0.0),
+                                         ('min_airspeed', 0.0), ('w20', -1.0),
+                                         ('wind_end', 5.0), ('seed', -1),
+                                         ('mean_wind', [1.0, 2.0])])
+def test_the_wind_node_refuses_invalid_dryden_parameters(name, value):
+    """The wind node validates the Dryden parameters once (its specs and cross-checks);
+    the config is built from what passed."""
+    good = {'wind_start': 10.0, 'wind_end': 25.0}
+    DrydenConfig.from_params(node_parameters('wind', good), 'paper')
+    with pytest.raises(ParameterError, match=name):
+        node_parameters('wind', {**good, name: value})

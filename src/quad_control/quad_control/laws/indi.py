@@ -61,7 +61,7 @@ from typing import Any, Mapping, Sequence
 
 from quad_common.finite import clamp
 from quad_common.measurement import Measurement
-from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
+from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec
 from quad_common.rotations import wrap_angle
 from quad_common.samples import (
     AttitudeCommand,
@@ -103,11 +103,6 @@ INDI_ATTITUDE_PARAMETERS: tuple[ParamSpec, ...] = (
 PARAMETERS = INDI_POSITION_PARAMETERS + INDI_ATTITUDE_PARAMETERS
 
 
-def _own(params: Mapping[str, Any], specs: tuple[ParamSpec, ...]) -> dict[str, Any]:
-    """This law's parameters from the host's (validated again; defaults where absent)."""
-    return resolve(specs, {s.name: params[s.name] for s in specs if s.name in params})
-
-
 def indi_torque(tau_f: Sequence[float], alpha_cmd: Sequence[float], alpha_f: Sequence[float],
                 inertia: Sequence[float]) -> Vec3:
     """Smeur et al. (2016) increment: ``tau = tau_f + I (alpha_cmd - alpha_f)``."""
@@ -147,7 +142,7 @@ class IndiPositionLaw:
     """Tal and Karaman (2021) outer loop: thrust-vector increment, exact b3 -> roll, pitch."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        own = _own(params, INDI_POSITION_PARAMETERS)
+        own = params
         self.mass = float(params['mass'])
         self.gravity = float(params['gravity'])
         self.dt = float(params['time_step'])
@@ -177,7 +172,7 @@ class IndiPositionLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New gains from the next step (run time); the filters keep their state."""
-        own = _own(params, INDI_POSITION_PARAMETERS)
+        own = params
         self.kp, self.kd = own['indi_kp_pos'], own['indi_kd_pos']
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
@@ -215,7 +210,7 @@ class IndiAttitudeLaw:
     """Smeur et al. (2016) inner loop: torque increment from filtered angular acceleration."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        own = _own(params, INDI_ATTITUDE_PARAMETERS)
+        own = params
         self.inertia = (float(params['inertia_xx']), float(params['inertia_yy']),
                         float(params['inertia_zz']))
         self.dt = float(params['time_step'])
@@ -244,7 +239,7 @@ class IndiAttitudeLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New gains from the next step (run time); the filters keep their state."""
-        own = _own(params, INDI_ATTITUDE_PARAMETERS)
+        own = params
         self.k_att, self.k_rate = own['indi_k_att'], own['indi_k_rate']
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3

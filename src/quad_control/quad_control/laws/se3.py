@@ -52,7 +52,7 @@ from typing import Any, Mapping
 
 from quad_common.finite import clamp
 from quad_common.measurement import Measurement
-from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
+from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec
 from quad_common.rotations import rotation_from_euler
 from quad_common.samples import (
     AttitudeCommand,
@@ -99,16 +99,11 @@ SE3_ATTITUDE_PARAMETERS: tuple[ParamSpec, ...] = (
 PARAMETERS = SE3_POSITION_PARAMETERS + SE3_ATTITUDE_PARAMETERS
 
 
-def _own(params: Mapping[str, Any], specs: tuple[ParamSpec, ...]) -> dict[str, Any]:
-    """This law's parameters from the host's (validated again; defaults where absent)."""
-    return resolve(specs, {s.name: params[s.name] for s in specs if s.name in params})
-
-
 class SE3PositionLaw:
     """Lee et al. (2010) position loop: F_d, U1 = F_d . R e3 and R_d as ZYX angles."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        own = _own(params, SE3_POSITION_PARAMETERS)
+        own = params
         self.mass = float(params['mass'])
         self.gravity = float(params['gravity'])
         self.dt = float(params['time_step'])
@@ -128,7 +123,7 @@ class SE3PositionLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New gains from the next step (run time); the integral is kept."""
-        own = _own(params, SE3_POSITION_PARAMETERS)
+        own = params
         self.kx, self.kv, self.ki = own['se3_kx'], own['se3_kv'], own['se3_ki']
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
@@ -161,7 +156,7 @@ class SE3AttitudeLaw:
     """Lee et al. (2010) attitude loop on SO(3), R_d rebuilt from the ZYX set-point."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        own = _own(params, SE3_ATTITUDE_PARAMETERS)
+        own = params
         self.inertia = (float(params['inertia_xx']), float(params['inertia_yy']),
                         float(params['inertia_zz']))
         self.kr, self.kw = own['se3_kr'], own['se3_kw']
@@ -175,7 +170,7 @@ class SE3AttitudeLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New gains from the next step (run time)."""
-        own = _own(params, SE3_ATTITUDE_PARAMETERS)
+        own = params
         self.kr, self.kw = own['se3_kr'], own['se3_kw']
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3

@@ -65,9 +65,7 @@ def test_feedback_linearisation_gives_v_plus_gyro(params):
         scale = np.abs(vv).max() + np.abs(gyro).max()
         np.testing.assert_allclose(eta_dot, expected, rtol=0, atol=1e-9 * scale)
         # the plant's own derivative
-        inputs = plant._inputs(control)
-        w_sq_p, _, thrusts, u, _, gyro_p = inputs
-        deriv = plant._derivative(plant.state, (0.0, 0.0, 0.0), thrusts, w_sq_p, u, gyro_p)
+        deriv = plant.derivative(control, (0.0, 0.0, 0.0))
         np.testing.assert_allclose(deriv[10:13], expected, rtol=0, atol=1e-9 * scale)
         gyro_seen = max(gyro_seen, np.abs(gyro).max())
     assert gyro_seen > 1e-2   # the gyroscopic term was really exercised (rad/s^2)

@@ -166,9 +166,7 @@ def test_hover_equilibrium_is_exact(params):
 
 
 def _plant_derivative(plant, control):
-    inputs = plant._inputs(control)
-    _, _, thrusts, u, _, gyro = inputs
-    return plant._derivative(plant.state, ZERO3, thrusts, inputs[0], u, gyro)
+    return plant.derivative(control, ZERO3)
 
 
 def test_pure_x_and_y_acceleration_attitude_signs(params):

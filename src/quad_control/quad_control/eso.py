@@ -71,9 +71,9 @@ class LinearESO:
         self.spectral_radius = float(radius)
         self.state_matrix = ad
         # E+ = Ad E + gu (b u - g) + gy y: three vectors and the state matrix
-        self._ad = tuple(float(v) for v in ad.ravel())
-        self._gu = tuple(float(v) for v in gu)                 # multiplies (b u - g)
-        self._gy = tuple(float(v) for v in gy)                 # multiplies y
+        self.ad = tuple(float(v) for v in ad.ravel())
+        self.gu = tuple(float(v) for v in gu)                 # multiplies (b u - g)
+        self.gy = tuple(float(v) for v in gy)                 # multiplies y
         self._gravity = float(gravity)
         self.state = (0.0, 0.0, 0.0)
 
@@ -88,9 +88,9 @@ class LinearESO:
     def update(self, y: float, bu: float) -> None:
         """Advance one step with measured output ``y`` and applied input ``b u``."""
         e1, e2, e3 = self.state
-        a = self._ad
+        a = self.ad
         drive = bu - self._gravity
-        gu, gy = self._gu, self._gy
+        gu, gy = self.gu, self.gy
         self.state = (a[0] * e1 + a[1] * e2 + a[2] * e3 + gu[0] * drive + gy[0] * y,
                       a[3] * e1 + a[4] * e2 + a[5] * e3 + gu[1] * drive + gy[1] * y,
                       a[6] * e1 + a[7] * e2 + a[8] * e3 + gu[2] * drive + gy[2] * y)

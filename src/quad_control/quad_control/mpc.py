@@ -124,13 +124,15 @@ class LinearMPC:
                               n2, nu))
         self.p, self.h0, self.qbar, self.rbar, self.g, self.f = (
             syn.p, syn.h0, syn.qbar, syn.rbar, syn.g, syn.f)
-        self._lam, self._rows = syn.lam, syn.rows
+        #: the factored closed form: per term its eigenvalue and, per input, the row of the
+        #: first move's coefficients (``first_move_reference``)
+        self.lam, self.rows = syn.lam, syn.rows
         # (lam_i, c_i0, ..., c_i(n-1)) of the first input, for the unrolled hot path
-        self._terms = tuple((lam, *row) for lam, row in zip(self._lam, self._rows[0]))
+        self._terms = tuple((lam, *row) for lam, row in zip(self.lam, self.rows[0]))
         # the same with the divisor of b = 1 (the attitude MPCs): b^2 lam + 1 as computed per
         # call, (1.0 * 1.0) * lam + 1.0, made once
         self._unit_terms = tuple(((1.0 * 1.0) * lam + 1.0, *row)
-                                 for lam, row in zip(self._lam, self._rows[0]))
+                                 for lam, row in zip(self.lam, self.rows[0]))
 
     def dense_sequence(self, x: Sequence[float], b: float = 1.0) -> np.ndarray:
         """Whole optimal input sequence by an explicit solve (reference implementation)."""
@@ -141,10 +143,22 @@ class LinearMPC:
     def gain(self, b: float = 1.0) -> np.ndarray:
         """Feedback gain ``K`` (m x n) with first move ``u0 = -K x``."""
         out = np.zeros((self.m, self.n))
-        for j, rows in enumerate(self._rows):
-            for lam, row in zip(self._lam, rows):
+        for j, rows in enumerate(self.rows):
+            for lam, row in zip(self.lam, rows):
                 out[j] += b * np.asarray(row) / (b * b * lam + 1.0)
         return out
+
+    def first_move_reference(self, x: Sequence[float], b: float = 1.0) -> float:
+        """``first_move`` in its plain form, the generic loop over the terms (any number of
+        states): per term ``acc = 0.0; acc += c x`` then ``total += acc / (b^2 lam + 1)``."""
+        total = 0.0
+        bb = b * b
+        for lam, row in zip(self.lam, self.rows[0]):
+            acc = 0.0
+            for c, xi in zip(row, x):
+                acc += c * xi
+            total += acc / (bb * lam + 1.0)
+        return -b * total
 
     def first_move(self, x: Sequence[float], b: float = 1.0) -> float:
         """First input of the optimal sequence for a single-input model (hot path).
@@ -173,7 +187,7 @@ class LinearMPC:
             for lam, c0, c1 in self._terms:
                 total += (c0 * x0 + c1 * x1) / (bb * lam + 1.0)
             return -b * total
-        for lam, row in zip(self._lam, self._rows[0]):
+        for lam, row in zip(self.lam, self.rows[0]):
             acc = 0.0
             for c, xi in zip(row, x):
                 acc += c * xi

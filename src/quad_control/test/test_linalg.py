@@ -131,13 +131,14 @@ values = []
 a, b = integral_error_model(0.01)
 for n2, q, r in ((10, (25.0, 1.0, 2.0), 0.05), (10, (70.0, 8.0, 5.0), 20.0), (40, (1, 2, 3), 7.0)):
     m = LinearMPC(a, b, q, [r], n2, n2 // 2)
-    values += [v for term in m._terms for v in term] + list(m.g.ravel()) + list(m.f.ravel())
+    values += [*m.lam, *(v for row in m.rows[0] for v in row)]
+    values += list(m.g.ravel()) + list(m.f.ravel())
 a, b = double_integrator_model(0.01)
 m = LinearMPC(a, b, (10.0, 0.5), [1e-3], 10, 10)
-values += [v for term in m._terms for v in term]
+values += [*m.lam, *(v for row in m.rows[0] for v in row)]
 for form in ('euler', 'zoh'):
     e = LinearESO(15.0, 0.01, form)
-    values += [*e._ad, *e._gu, *e._gy]
+    values += [*e.ad, *e.gu, *e.gy]
 print(hashlib.sha256(struct.pack(f'{len(values)}d', *values)).hexdigest())
 """
 

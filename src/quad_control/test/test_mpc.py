@@ -171,18 +171,6 @@ def test_positive_input_weights_required():
         LinearMPC(a, b0, (25.0, 1.0, 2.0), (0.0,), 10, 10)
 
 
-def _generic_first_move(mpc, x, b):
-    """The first move exactly as the generic loop of ``first_move`` writes it (any number of
-    states): per term ``acc = 0.0; acc += c x`` then ``total += acc / (b^2 lam + 1)``."""
-    total = 0.0
-    for lam, row in zip(mpc._lam, mpc._rows[0]):
-        acc = 0.0
-        for c, xi in zip(row, x):
-            acc += c * xi
-        total += acc / (b * b * lam + 1.0)
-    return -b * total
-
-
 @pytest.mark.parametrize('states', [2, 3])
 def test_the_unrolled_first_move_is_the_generic_loop_bit_for_bit(states):
     # The hot path drops the generic loop's leading 0.0 + (it only changes -0.0 into +0.0,
@@ -199,7 +187,7 @@ def test_the_unrolled_first_move_is_the_generic_loop_bit_for_bit(states):
         x = tuple(float(v) if rng.random() < 0.5 else float(rng.choice(values)) * rng.random()
                   for v in rng.normal(size=states))
         for b in (1.0, float(rng.uniform(0.2, 20.0)), 0.0, -0.0):
-            got, want = mpc.first_move(x, b), _generic_first_move(mpc, x, b)
+            got, want = mpc.first_move(x, b), mpc.first_move_reference(x, b)
             assert np.float64(got).tobytes() == np.float64(want).tobytes(), (x, b)
 
 
@@ -213,8 +201,8 @@ def test_a_second_mpc_with_the_same_model_reuses_the_synthesis_read_only():
     hits = _synthesis.cache_info().hits
     second = LinearMPC(a, b, (25.0, 1.0, 2.0), [0.05], 10, 10)
     assert _synthesis.cache_info().hits == hits + 1
-    assert second._terms == first._terms and second.g is first.g
+    assert (second.lam, second.rows) == (first.lam, first.rows) and second.g is first.g
     other = LinearMPC(a, b, (25.0, 1.0, 2.5), [0.05], 10, 10)
-    assert other._terms != first._terms
+    assert (other.lam, other.rows) != (first.lam, first.rows)
     with pytest.raises(ValueError, match='read-only'):
         second.g[0, 0] = 1.0

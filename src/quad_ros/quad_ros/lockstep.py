@@ -136,7 +136,6 @@ class LockstepNode(RunState, Node):
         self._last_progress = time.monotonic()
         self._started = self._last_progress
         self._last_wait_log = 0.0
-        self._foreign: set[str] = set()
         self._out_pubs: list[tuple[Topic, str, Any, codecs.Encoder]] = []
         pub_qos = publisher_qos()
         for topic in spec.all_outputs:
@@ -548,9 +547,6 @@ class LockstepNode(RunState, Node):
             name = self.resolve_topic_name(topic.name)
             pubs = publishers_of(self, name)
             if len(pubs) > 1:
-                for p in pubs:
-                    if (name, p) not in self._foreign:
-                        self._foreign.add((name, p))  # type: ignore[arg-type]
                 self.get_logger().warn(
                     f'{len(pubs)} publishers on {name} ({", ".join(sorted(pubs))}) at step '
                     f'{self.expected_step}: a message of a foreign publisher that carries the '

@@ -345,10 +345,11 @@ class Plant:
         return (tuple(min(max(w, 0.0), w_max) for w in half),
                 tuple(min(max(w, 0.0), w_max) for w in full))
 
-    def _derivative(self, state: Sequence[float], wind: Sequence[float], thrusts, w_sq, u,
-                    gyro, speeds=None) -> State:
-        """The state derivative alone (``_dynamics``), for checks of the model."""
-        return self._rhs(state, wind, thrusts, w_sq, u, gyro, speeds)[0]
+    def derivative(self, control: Sequence[float], wind: Sequence[float]) -> State:
+        """The state derivative at the current state under ``control`` (through the mixer,
+        rotor speeds at their commands) and world ``wind``, without integrating."""
+        w_sq, _, thrusts, u, speeds, gyro = self._inputs(control)
+        return self._rhs(self.state, wind, thrusts, w_sq, u, gyro, speeds)[0]
 
     def apply(self, control: Sequence[float], wind: Sequence[float]) -> StepReport:
         """What ``control`` and ``wind`` would apply at the current state (no integration)."""

@@ -167,7 +167,7 @@ class NoisySensor:
         self._first: OdometryRow | None = None
         self._pending: deque[OdometryRow] = deque()
 
-    def _draws(self) -> list[float]:
+    def draws(self) -> list[float]:
         """The 12 standard normals of the next step."""
         if self._row >= BLOCK:
             self._block = self._rng.standard_normal((BLOCK, DRAWS_PER_STEP)).tolist()
@@ -202,7 +202,7 @@ class NoisySensor:
             raise ValueError(f'sensor model called for step {k}, expected step {self._next_k} '
                              '(once per step, in order; reset() to start again)')
         self._next_k += 1
-        meas = self.corrupt(truth, self._draws())
+        meas = self.corrupt(truth, self.draws())
         if self.latency == 0:
             return meas
         if self._first is None:

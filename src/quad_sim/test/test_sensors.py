@@ -198,7 +198,7 @@ def test_stream_is_its_own_and_drawn_in_a_fixed_order():
     model = NoisySensor(params(**SIGMAS))
     ref = np.random.default_rng([1, SENSOR_STREAM])
     for _ in range(BLOCK + 300):
-        assert model._draws() == ref.standard_normal(DRAWS_PER_STEP).tolist()
+        assert model.draws() == ref.standard_normal(DRAWS_PER_STEP).tolist()
     # unit sigmas and zero truth: the measured position is exactly the first three draws
     zero = OdometryRow(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     model = NoisySensor(params(sensor_position_noise=1.0, sensor_velocity_noise=1.0,

@@ -79,6 +79,11 @@ class EsoMpcPositionLaw:
     """Section 4.1: integral error-model MPC with observer compensation."""
 
     def __init__(self, p: Mapping[str, Any]) -> None:
+        self._configure(p)
+        self._integral = [0.0, 0.0, 0.0]
+
+    def _configure(self, p: Mapping[str, Any]) -> None:
+        """Settings and MPCs from the parameters (the MPCs hold no state)."""
         self.mass, self.gravity, self.dt = p['mass'], p['gravity'], p['time_step']
         self.max_tilt, self.min_thrust, self.max_thrust = (p['max_tilt'], p['min_thrust'],
                                                            p['max_thrust'])
@@ -91,14 +96,11 @@ class EsoMpcPositionLaw:
         self._qp = None
         if p['mpc_solver'] == 'osqp':
             self._qp = tuple(ConstrainedMPC(m) for m in (self.mpc_z, self.mpc_x, self.mpc_y))
-        self._integral = [0.0, 0.0, 0.0]
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New MPC weights from the next step (run time): the MPCs are rebuilt (they hold no
         state), the integral of the error is kept."""
-        integral = self._integral
-        self.__init__(params)  # type: ignore[misc]
-        self._integral = integral
+        self._configure(params)
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
@@ -152,6 +154,10 @@ class EsoMpcAttitudeLaw:
     """Section 4.2: MPC per angle on the feedback-linearised double integrators."""
 
     def __init__(self, p: Mapping[str, Any]) -> None:
+        self._configure(p)
+
+    def _configure(self, p: Mapping[str, Any]) -> None:
+        """Settings and MPCs from the parameters (the MPCs hold no state)."""
         self.inertia = (p['inertia_xx'], p['inertia_yy'], p['inertia_zz'])
         a, b0 = double_integrator_model(p['time_step'])
         q, r = p['q_attitude'], p['r_attitude']
@@ -163,7 +169,7 @@ class EsoMpcAttitudeLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New MPC weights from the next step (run time): the MPCs are rebuilt (no state)."""
-        self.__init__(params)  # type: ignore[misc]
+        self._configure(params)
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:

@@ -16,7 +16,7 @@ help:
 	@echo "make demo    paper scenario through the multi-process graph: bag, figures, metrics in $(DEMO_OUT)"
 	@echo "make test    all tests (unit, closed loop, graph, colcon, hadolint)"
 	@echo "make test-fast  tests without ROS graphs and slow ones"
-	@echo "make lint   ruff (PEP 8, pyflakes, imports), mypy (pure cores), hadolint (Dockerfile)"
+	@echo "make lint    ruff (PEP 8, pyflakes, imports), mypy (mypy.ini), hadolint (Dockerfile)"
 	@echo "make bench   speed and memory benchmark against the messaging floor (not a test),"
 	@echo "             writes docs/benchmark.{json,md} (BENCH_OLD=DIR: compare with a checkout)"
 	@echo "make study   study of 5 controllers under noise and drag (quad-sweep, 2400 runs, resumable):"

@@ -1,8 +1,10 @@
-"""PEP 8 and type hints checked in CI (issue 13): ``ruff check .`` (ruff.toml) and mypy on the
-pure cores (mypy.ini) must report nothing.  Both tools come from the same environment as the
-Python running the tests (pinned in requirements.txt)."""
+"""PEP 8 and type hints checked in CI: ``ruff check .`` (ruff.toml) and mypy (mypy.ini: the
+pure cores, their nodes, quad_ros, quad_recording and quad_analysis) must report nothing.
+Both tools come from the same environment as the Python running the tests (pinned in
+requirements.txt)."""
 from __future__ import annotations
 
+import configparser
 import subprocess
 import sys
 from pathlib import Path
@@ -25,6 +27,18 @@ def test_ruff_reports_nothing():
     assert proc.returncode == 0, f'ruff check . failed:\n{proc.stdout}{proc.stderr}'
 
 
-def test_mypy_reports_nothing_on_the_pure_cores(tmp_path):
+#: The packages mypy checks (every package but the launcher and the visualizer).
+CHECKED = ('quad_common', 'quad_ros', 'quad_sim', 'quad_wind', 'quad_control', 'quad_recording',
+           'quad_analysis')
+
+
+def test_mypy_checks_the_packages():
+    config = configparser.ConfigParser()
+    config.read(ROOT / 'mypy.ini')
+    files = {f.strip() for f in config['mypy']['files'].split(',')}
+    assert files == {f'src/{p}/{p}' for p in CHECKED}
+
+
+def test_mypy_reports_nothing_on_the_checked_packages(tmp_path):
     proc = _run(['mypy', '--config-file', 'mypy.ini', '--cache-dir', str(tmp_path / 'cache')])
     assert proc.returncode == 0, f'mypy --config-file mypy.ini failed:\n{proc.stdout}{proc.stderr}'

@@ -68,8 +68,10 @@ def as_runs(records: RunRecord | Sequence[RunRecord] | Sequence[Run],
         if isinstance(item, Run):
             runs.append(item)
             continue
+        assert isinstance(item, RunRecord), type(item)
         name = (names[i] if names else None) or item.meta.get('name') or f'run {i + 1}'
-        p = plist[i] if plist[i] is not None else (item.meta.get('parameters') or {})
+        given = plist[i]
+        p = given if given is not None else (item.meta.get('parameters') or {})
         runs.append(Run(name, item, p))
     return runs
 

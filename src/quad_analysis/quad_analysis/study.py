@@ -349,7 +349,7 @@ def _condition_stats(sub, ctrls: Sequence[str], w20s: Sequence[float]) -> dict:
             if not len(rows):
                 continue
             r, e = stat_values(rows, RMSE), stat_values(rows, MAX_WIND)
-            cell = {'n': len(rows), 'stable': int(rows.stable.sum()),
+            cell: dict[str, Any] = {'n': len(rows), 'stable': int(rows.stable.sum()),
                     'rmse_median': quantile(r, 0.5), 'rmse_p90': quantile(r, 0.9),
                     'max_median': quantile(e, 0.5), 'max_p90': quantile(e, 0.9),
                     'force': float(np.nanmedian(rows.force_effort.to_numpy(float)))

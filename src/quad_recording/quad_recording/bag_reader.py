@@ -441,9 +441,9 @@ def read_bag(path: str | Path, *, namespace: str | None = None, recover: bool = 
         if value is not None:
             meta[target] = value
     record = builder.build(meta)
-    for missing, stand in stand_ins.items():
-        record.stamps[missing] = record.stamps[stand].copy()
-        record.data[missing] = record.data[stand].copy()
+    for absent_key, stand_key in stand_ins.items():
+        record.stamps[absent_key] = record.stamps[stand_key].copy()
+        record.data[absent_key] = record.data[stand_key].copy()
     return record
 
 

@@ -25,9 +25,10 @@ MASS = 0.74
 GRAVITY = 9.81
 
 #: Parameters stored in the synthetic bags (wind window inside the short run).
-SYNTH_PARAMS = {'mass': MASS, 'gravity': GRAVITY, 'inertia_xx': 0.004, 'inertia_yy': 0.004,
-                'inertia_zz': 0.0084, 'wind_start': 0.1, 'wind_end': 0.3, 'time_step': DT,
-                'seed': 7, 'drag_coefficients': [0.0, 0.0, 0.0]}
+SYNTH_PARAMS: dict[str, Any] = {
+    'mass': MASS, 'gravity': GRAVITY, 'inertia_xx': 0.004, 'inertia_yy': 0.004,
+    'inertia_zz': 0.0084, 'wind_start': 0.1, 'wind_end': 0.3, 'time_step': DT, 'seed': 7,
+    'drag_coefficients': [0.0, 0.0, 0.0]}
 SYNTH_RUN = {'scenario': 'synthetic', 'seed': 7, 'wall_time': 0.25,
              'parameter_hash': '0123456789abcdef'}
 
@@ -102,6 +103,7 @@ def make_messages(k: int, skip: Iterable[str] = (), labels: dict[str, list[str]]
             f, tq = m.wrench.force, m.wrench.torque
             f.x, f.y, f.z, tq.x, tq.y, tq.z = v
         else:
+            assert topic.layout is not None, topic.name
             layout: layouts.Layout = topic.layout
             m = Float64MultiArray()
             names = (labels or {}).get(topic.key, list(layout.fields))

@@ -122,7 +122,7 @@ def topic_decoder(topic: Topic, dt: float) -> Decoder:
     """``f(bytes) -> (k, value)`` for ``topic``; the value is the topic's named step type."""
     if topic.type == topics.CLOCK_TYPE:
         return lambda buf: (parse_clock(buf, dt), None)
-    sample = topic.sample
+    sample: Any = topic.sample            # the named step type (a NamedTuple class)
     if topic.type == topics.ODOMETRY_TYPE:
         def odometry(buf: bytes) -> tuple[int, Any]:
             k, row = parse_odometry(buf, dt)
@@ -151,7 +151,7 @@ def free_decoder(topic: Topic) -> Decoder:
             sec, ns = cdr.decode_clock(buf)
             return _stamp_ns(sec, ns), None
         return clock
-    sample = topic.sample
+    sample: Any = topic.sample            # the named step type (a NamedTuple class)
     if topic.type == topics.ODOMETRY_TYPE:
         def odometry(buf: bytes) -> tuple[int, Any]:
             (sec, ns), _, _, row = cdr.decode_odometry(buf)

@@ -255,15 +255,15 @@ class LockstepNode(RunState, Node):
                 missing.append(f'a publisher of {name}')
         for topic, _, pub, _ in self._out_pubs:
             name = self.resolve_topic_name(topic.name)
-            others = publishers_of(self, name)
-            if me in others:      # this node once; another graph's node may have its name
-                others.remove(me)
-            if others and set(others) == {me} and not self._busy_copies():
+            rivals = publishers_of(self, name)
+            if me in rivals:      # this node once; another graph's node may have its name
+                rivals.remove(me)
+            if rivals and set(rivals) == {me} and not self._busy_copies():
                 return f'the later copy of {me} to exit'   # it exits on the claims
-            if others:
-                if self._busy(others):
+            if rivals:
+                if self._busy(rivals):
                     self.fail(f'domain {self._domain()} already has '
-                              f'{", ".join(sorted(others))} publishing {name}: another graph '
+                              f'{", ".join(sorted(rivals))} publishing {name}: another graph '
                               'on this domain? choose another ROS_DOMAIN_ID',
                               exit_codes.BAD_INPUT)
                     return 'refused'

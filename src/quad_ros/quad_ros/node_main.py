@@ -149,7 +149,7 @@ class StopFlag:
 def parent_gone() -> bool:
     """True when the launcher that started this process (``QUAD_PARENT_PID``) is gone."""
     parent = os.environ.get('QUAD_PARENT_PID')
-    return bool(parent) and os.getppid() != int(parent)
+    return parent is not None and parent != '' and os.getppid() != int(parent)
 
 
 def node_usage(name: str) -> str:

@@ -50,9 +50,7 @@ def measure(row: Sequence[float]) -> Measurement:
                 r10 * vbx + r11 * vby + r12 * vbz,
                 r20 * vbx + r21 * vby + r22 * vbz)
     roll = math.atan2(r21, r22)
-    # max(-1, min(1, -r20)) as conditionals (the same, NaN included: min(1, nan) is 1)
-    sin_pitch = -r20 if -r20 < 1.0 else 1.0
-    pitch = math.asin(sin_pitch if sin_pitch > -1.0 else -1.0)
+    pitch = math.asin(max(-1.0, min(1.0, -r20)))
     yaw = math.atan2(r10, r00)
     sr, cr = math.sin(roll), math.cos(roll)
     cp = math.cos(pitch)

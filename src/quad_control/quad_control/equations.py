@@ -30,11 +30,7 @@ def reference_angles(ux: float, uy: float, yaw: float, max_tilt: float) -> tuple
     s, c = math.sin(yaw), math.cos(yaw)
     roll = math.asin(clip_unit(ux * s - uy * c))
     pitch = math.asin(clip_unit((ux * c + uy * s) / math.cos(roll)))
-    # min(max(a, -m), m) as conditionals (the same, NaN included, without builtin calls)
-    lo = -max_tilt
-    roll = lo if lo > roll else roll
-    pitch = lo if lo > pitch else pitch
-    return (max_tilt if max_tilt < roll else roll, max_tilt if max_tilt < pitch else pitch)
+    return clamp(roll, -max_tilt, max_tilt), clamp(pitch, -max_tilt, max_tilt)
 
 
 def torques_from_virtual(v: Sequence[float], rates: Sequence[float], ix: float, iy: float,

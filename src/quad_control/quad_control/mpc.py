@@ -129,10 +129,6 @@ class LinearMPC:
         self.lam, self.rows = syn.lam, syn.rows
         # (lam_i, c_i0, ..., c_i(n-1)) of the first input, for the unrolled hot path
         self._terms = tuple((lam, *row) for lam, row in zip(self.lam, self.rows[0]))
-        # the same with the divisor of b = 1 (the attitude MPCs): b^2 lam + 1 as computed per
-        # call, (1.0 * 1.0) * lam + 1.0, made once
-        self._unit_terms = tuple(((1.0 * 1.0) * lam + 1.0, *row)
-                                 for lam, row in zip(self.lam, self.rows[0]))
 
     def dense_sequence(self, x: Sequence[float], b: float = 1.0) -> np.ndarray:
         """Whole optimal input sequence by an explicit solve (reference implementation)."""
@@ -167,15 +163,12 @@ class LinearMPC:
         generic loop, ``((0.0 + c0 x0) + c1 x1) + c2 x2``, less the leading ``0.0 +``: that
         only turns an inner product of -0.0 into +0.0, and adding either to ``total`` gives
         the same float, since ``total`` starts at +0.0 and a round-to-nearest sum is -0.0
-        only when both terms are.  So the result is bit for bit the generic loop's.
+        only when both terms are.  So the result is bit for bit the generic loop's
+        (``first_move_reference``), which costs 24 % more of the no-ROS loop
+        (docs/hot_path.md).
         """
         total = 0.0
         n = len(x)
-        if b == 1.0 and n == 2 and self.n == 2:     # -b * total = -total
-            x0, x1 = x
-            for div, c0, c1 in self._unit_terms:
-                total += (c0 * x0 + c1 * x1) / div
-            return -total
         bb = b * b
         if n == 3 and self.n == 3:
             x0, x1, x2 = x

@@ -72,6 +72,29 @@ def rotor_wind_effect(rho_area2: float, k_drag: float, mu: float, arm: float,
             -mw0 + mw1 - mw2 + mw3)
 
 
+def rotor_wind_effect_reference(rho_area2: float, k_drag: float, mu: float, arm: float,
+                                air_body: Sequence[float], rates: Sequence[float],
+                                thrusts: Sequence[float], w_sq: Sequence[float]
+                                ) -> tuple[float, float, float, float]:
+    """``rotor_wind_effect`` in its plain form, one loop over the rotors (the same floats:
+    ``tests`` check it bit for bit); the hot path keeps the unrolled one (docs/hot_path.md)."""
+    ax, ay, az = air_body
+    p, q, r = rates
+    lp, lq, lr = arm * p, arm * q, arm * r
+    # a_i - air_body = -(eta x r_i) for rotors +x, -y, -x, +y (ROTOR_DIRECTIONS)
+    offsets = ((0.0, -lr, lq), (-lr, 0.0, lp), (0.0, lr, -lq), (lr, 0.0, -lp))
+    fw, mw = [], []
+    for (ox, oy, oz), ft, s in zip(offsets, thrusts, w_sq):
+        a_x, a_y = ax + ox, ay + oy
+        vd = math.sqrt(ft / rho_area2) if ft > 0.0 else 0.0
+        axial = az + oz + vd
+        vhat_sq = axial * axial + a_x * a_x + a_y * a_y
+        fw.append(rho_area2 * vd * (math.sqrt(vhat_sq) - vd))
+        mw.append(k_drag * vhat_sq - mu * s)
+    return (fw[0] + fw[1] + fw[2] + fw[3], arm * (fw[3] - fw[1]), arm * (fw[2] - fw[0]),
+            -mw[0] + mw[1] - mw[2] + mw[3])
+
+
 def rotor_drag(k_d: float, arm: float, air_body: Sequence[float], rates: Sequence[float],
                speeds: Sequence[float]) -> tuple[float, float, float]:
     """Rotor drag (H-force) of the four rotors: body force (x, y) and its yaw moment.

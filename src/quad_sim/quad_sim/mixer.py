@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from quad_common.finite import clamp
+
 
 def forward(lam: float, mu: float, arm: float,
             w_sq: Sequence[float]) -> tuple[float, float, float, float]:
@@ -29,13 +31,5 @@ def inverse(lam: float, mu: float, arm: float, w_max_sq: float,
     odd = 0.5 * (total - yaw)   # s1 + s3
     even = 0.5 * (total + yaw)  # s2 + s4
     raw = (0.5 * (odd - pitch), 0.5 * (even - roll), 0.5 * (odd + pitch), 0.5 * (even + roll))
-    # min(max(s, 0), w_max^2) as conditionals (the same result, NaN and -0.0 included,
-    # without two builtin calls each): max(s, 0) is 0 if 0 > s else s, min(t, m) m if m < t
-    s1, s2, s3, s4 = raw
-    s1 = 0.0 if 0.0 > s1 else s1
-    s2 = 0.0 if 0.0 > s2 else s2
-    s3 = 0.0 if 0.0 > s3 else s3
-    s4 = 0.0 if 0.0 > s4 else s4
-    out = (w_max_sq if w_max_sq < s1 else s1, w_max_sq if w_max_sq < s2 else s2,
-           w_max_sq if w_max_sq < s3 else s3, w_max_sq if w_max_sq < s4 else s4)
-    return out, out != raw
+    out = tuple(clamp(s, 0.0, w_max_sq) for s in raw)
+    return out, out != raw  # type: ignore[return-value]

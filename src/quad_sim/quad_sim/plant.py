@@ -154,7 +154,7 @@ def motor_response(w0: float, w_cmd: float, dt: float, tau: float, slew: float) 
     return w_cmd - e * math.exp(-dt / tau)
 
 
-def _stage(s: Sequence[float], k: Sequence[float], c: float) -> State:
+def rk4_stage(s: Sequence[float], k: Sequence[float], c: float) -> State:
     """``s + c k`` of two 13-float states (an RK4 stage's state), element by element: written
     out, three times faster than a comprehension over ``zip`` (the same floats)."""
     s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12 = s
@@ -164,9 +164,9 @@ def _stage(s: Sequence[float], k: Sequence[float], c: float) -> State:
             s12 + c * k12)
 
 
-def _rk4_sum(s: Sequence[float], k1: Sequence[float], k2: Sequence[float],
+def rk4_sum(s: Sequence[float], k1: Sequence[float], k2: Sequence[float],
              k3: Sequence[float], k4: Sequence[float], sixth: float) -> list[float]:
-    """``s + h/6 (k1 + 2 k2 + 2 k3 + k4)`` element by element, written out as ``_stage``."""
+    """``s + h/6 (k1 + 2 k2 + 2 k3 + k4)`` element by element, written out as ``rk4_stage``."""
     s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12 = s
     a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12 = k1
     b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12 = k2
@@ -185,6 +185,17 @@ def _rk4_sum(s: Sequence[float], k1: Sequence[float], k2: Sequence[float],
             s10 + sixth * (a10 + 2.0 * b10 + 2.0 * c10 + d10),
             s11 + sixth * (a11 + 2.0 * b11 + 2.0 * c11 + d11),
             s12 + sixth * (a12 + 2.0 * b12 + 2.0 * c12 + d12)]
+
+
+def rk4_stage_reference(s: Sequence[float], k: Sequence[float], c: float) -> State:
+    """``rk4_stage`` in its plain form (the same floats; docs/hot_path.md)."""
+    return tuple(a + c * b for a, b in zip(s, k))
+
+
+def rk4_sum_reference(s: Sequence[float], k1: Sequence[float], k2: Sequence[float],
+                      k3: Sequence[float], k4: Sequence[float], sixth: float) -> list[float]:
+    """``rk4_sum`` in its plain form (the same floats; docs/hot_path.md)."""
+    return [x + sixth * (a + 2.0 * b + 2.0 * c + d) for x, a, b, c, d in zip(s, k1, k2, k3, k4)]
 
 
 def _dynamics(config: PlantConfig) -> Callable[..., tuple[State, tuple]]:
@@ -308,11 +319,9 @@ class Plant:
         """The command: (w^2, saturated, thrusts, U, speeds, gyro) from the inverted mixer."""
         lam, mu, arm = self._mixer_constants
         w_sq, saturated = mixer.inverse(lam, mu, arm, self._w_max_sq, control)
-        s1, s2, s3, s4 = w_sq
-        thrusts = (lam * s1, lam * s2, lam * s3, lam * s4)
+        thrusts = tuple(lam * s for s in w_sq)
         u = mixer.forward(lam, mu, arm, w_sq)
-        sqrt = math.sqrt
-        speeds = (sqrt(s1), sqrt(s2), sqrt(s3), sqrt(s4))
+        speeds = tuple(math.sqrt(s) for s in w_sq)
         w_total = -speeds[0] + speeds[1] - speeds[2] + speeds[3]
         gyro = self._rotor_inertia * w_total if self._gyroscopic else 0.0
         return w_sq, saturated, thrusts, u, speeds, gyro
@@ -322,8 +331,8 @@ class Plant:
         c, v = self.config, self.config.vehicle
         lam = v.thrust_coefficient
         w1, w2, w3, w4 = speeds
-        w_sq = (w1 * w1, w2 * w2, w3 * w3, w4 * w4)
-        thrusts = (lam * w_sq[0], lam * w_sq[1], lam * w_sq[2], lam * w_sq[3])
+        w_sq = tuple(w * w for w in speeds)
+        thrusts = tuple(lam * s for s in w_sq)
         u = mixer.forward(lam, v.torque_coefficient, v.arm_length, w_sq)
         gyro = v.rotor_inertia * (-w1 + w2 - w3 + w4) if c.gyroscopic_enabled else 0.0
         return w_sq, thrusts, u, gyro
@@ -382,11 +391,11 @@ class Plant:
         # the first stage's air effect is also the step's report
         k1, aero0 = rhs(s0, wind, thrusts, w_sq, u, gyro, speeds)
         half = 0.5 * h     # as evaluated in a + 0.5 * h * b (and h / 6.0 in _advance)
-        k2 = rhs(_stage(s0, k1, half), wind, thrusts, w_sq, u, gyro,
+        k2 = rhs(rk4_stage(s0, k1, half), wind, thrusts, w_sq, u, gyro,
                  speeds)[0]
-        k3 = rhs(_stage(s0, k2, half), wind, thrusts, w_sq, u, gyro,
+        k3 = rhs(rk4_stage(s0, k2, half), wind, thrusts, w_sq, u, gyro,
                  speeds)[0]
-        k4 = rhs(_stage(s0, k3, h), wind, thrusts, w_sq, u, gyro, speeds)[0]
+        k4 = rhs(rk4_stage(s0, k3, h), wind, thrusts, w_sq, u, gyro, speeds)[0]
         self.rotor_speeds = speeds
         self._advance(s0, k1, k2, k3, k4)
         return self._report(speeds, saturated, aero0)
@@ -404,16 +413,16 @@ class Plant:
         rhs = self._rhs
         k1, aero0 = rhs(s0, wind, th0, sq0, u0, g0, w0)
         half = 0.5 * h
-        k2 = rhs(_stage(s0, k1, half), wind, thh, sqh, uh, gh, w_half)[0]
-        k3 = rhs(_stage(s0, k2, half), wind, thh, sqh, uh, gh, w_half)[0]
-        k4 = rhs(_stage(s0, k3, h), wind, th1, sq1, u1, g1, w_full)[0]
+        k2 = rhs(rk4_stage(s0, k1, half), wind, thh, sqh, uh, gh, w_half)[0]
+        k3 = rhs(rk4_stage(s0, k2, half), wind, thh, sqh, uh, gh, w_half)[0]
+        k4 = rhs(rk4_stage(s0, k3, h), wind, th1, sq1, u1, g1, w_full)[0]
         self.rotor_speeds = w_full
         self._advance(s0, k1, k2, k3, k4)
         return self._report(w0, saturated, aero0)
 
     def _advance(self, s0, k1, k2, k3, k4) -> None:
         """The RK4 update, quaternion renormalisation and the failure checks."""
-        s = _rk4_sum(s0, k1, k2, k3, k4, self.config.time_step / 6.0)
+        s = rk4_sum(s0, k1, k2, k3, k4, self.config.time_step / 6.0)
         norm = math.sqrt(s[6] * s[6] + s[7] * s[7] + s[8] * s[8] + s[9] * s[9])
         if norm > 0.0:
             s[6:10] = s[6] / norm, s[7] / norm, s[8] / norm, s[9] / norm
@@ -437,8 +446,6 @@ class Plant:
             self.state = tuple(s)
         qw, qx, qy, qz = s[6:10]
         cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy)
-        # max(-1, min(1, c)) as conditionals (the same, NaN included: min(1, nan) is 1)
-        cos_tilt = cos_tilt if cos_tilt < 1.0 else 1.0
-        tilt = math.acos(cos_tilt if cos_tilt > -1.0 else -1.0)
+        tilt = math.acos(max(-1.0, min(1.0, cos_tilt)))
         if self.failure is None and tilt > c.max_tilt_crash:
             self.failure = f'tilt {tilt:.2f} rad beyond max_tilt_crash = {c.max_tilt_crash:g} rad'

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
+from quad_common.finite import clamp
 from quad_common.measurement import Measurement
 from quad_common.parameters import check_horizons, float_spec, int_spec, list_spec, str_spec
 from quad_common.rotations import wrap_angle
@@ -121,10 +122,7 @@ class EsoMpcPositionLaw:
             u1_move = self._qp[0].first_move(ez, b_z, self.min_thrust - u1_ref + comp_z,
                                              self.max_thrust - u1_ref + comp_z)
         thrust = u1_ref + u1_move - comp_z                   # eq 23
-        # min(max(thrust, lo), hi) as conditionals (the same, NaN included)
-        lo, hi = self.min_thrust, self.max_thrust
-        thrust = lo if lo > thrust else thrust
-        thrust = hi if hi < thrust else thrust
+        thrust = clamp(thrust, self.min_thrust, self.max_thrust)
         if thrust <= 0.0:
             # No thrust (clipped to min_thrust = 0, e.g. by a noisy vertical velocity): the
             # x-y input gain b = U1/m is 0 and eq 15/24 divide by it.  With no thrust there

@@ -30,8 +30,9 @@ from launching import assert_same_record
 from launching import launch_into as run_launch
 
 from quad_analysis.anchor import PAPER_SEED_1
-from quad_analysis.metrics import _keys, compute_metrics, true_disturbances
+from quad_analysis.metrics import compute_metrics, true_disturbances
 from quad_bringup import launch, loop, scenario
+from quad_common.records import time_keys
 from quad_recording.bag_reader import read_bag
 
 ANCHOR = PAPER_SEED_1   # the regression anchor (quad_analysis.anchor)
@@ -181,7 +182,7 @@ def _drag_run(seed: int, eso: bool):
 def observer_tracking(rec, flat) -> dict[str, tuple[float, float]]:
     """Inside the wind window: (RMSE of estimate - truth, std of the truth) for x and y."""
     kd, acc, _ = true_disturbances(rec, flat)
-    ko = _keys(rec.stamps['position_observer'])
+    ko = time_keys(rec.stamps['position_observer'])
     common, ia, ib = np.intersect1d(kd, ko, return_indices=True)
     window = (common >= round(flat['wind_start'] * 1e6)) & (common < round(flat['wind_end'] * 1e6))
     out = {}

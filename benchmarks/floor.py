@@ -46,6 +46,8 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 
+from quad_ros.node_main import RunState
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import benchlib  # noqa: E402
 
@@ -101,8 +103,9 @@ def expected_subscriptions(description: dict[str, Any]) -> dict[str, int]:
     return out
 
 
-class _FloorBase(Node):
-    """Endpoints of one described node; side outputs announced once everything is matched."""
+class _FloorBase(RunState, Node):
+    """Endpoints of one described node; side outputs announced once everything is matched
+    (``RunState``: what ``run_node`` reads of a node, with its defaults)."""
 
     def __init__(self, d: dict[str, Any], description: dict[str, Any], **kwargs: Any) -> None:
         super().__init__(d['name'], namespace=d['namespace'],

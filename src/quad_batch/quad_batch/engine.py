@@ -24,8 +24,8 @@ import numpy as np
 from quad_common import graph, topics
 from quad_common.records import RunRecord
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
+from quad_common.steps import step_count
 from quad_control.reference_core import ReferenceCore
-from quad_sim.plant import step_count
 
 from . import adapter
 from .measurement import measure

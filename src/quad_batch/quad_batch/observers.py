@@ -39,7 +39,7 @@ class BatchESOBank:
             if key not in cache:
                 cache[key] = LinearESO(w0, dt, form)
             e = cache[key]
-            rows.append((*e._ad, *e._gu, *e._gy))
+            rows.append((*e.ad, *e.gu, *e.gy))
         coef = np.array(rows, dtype=float).T.copy()        # (15, B)
         self.ad = coef[0:9]
         self.gu = coef[9:12]

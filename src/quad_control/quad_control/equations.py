@@ -6,6 +6,8 @@ from typing import Sequence
 
 import numpy as np
 
+from quad_common.finite import clamp
+
 
 def integral_error_model(dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Integral error model of eq 17 with B = b B0: state [e, e', integral e]."""
@@ -19,7 +21,8 @@ def double_integrator_model(dt: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def clip_unit(v: float) -> float:
-    return -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+    """``v`` clamped to [-1, 1] (the argument of an ``asin``)."""
+    return clamp(v, -1.0, 1.0)
 
 
 def reference_angles(ux: float, uy: float, yaw: float, max_tilt: float) -> tuple[float, float]:
@@ -27,11 +30,7 @@ def reference_angles(ux: float, uy: float, yaw: float, max_tilt: float) -> tuple
     s, c = math.sin(yaw), math.cos(yaw)
     roll = math.asin(clip_unit(ux * s - uy * c))
     pitch = math.asin(clip_unit((ux * c + uy * s) / math.cos(roll)))
-    # min(max(a, -m), m) as conditionals (the same, NaN included, without builtin calls)
-    lo = -max_tilt
-    roll = lo if lo > roll else roll
-    pitch = lo if lo > pitch else pitch
-    return (max_tilt if max_tilt < roll else roll, max_tilt if max_tilt < pitch else pitch)
+    return clamp(roll, -max_tilt, max_tilt), clamp(pitch, -max_tilt, max_tilt)
 
 
 def torques_from_virtual(v: Sequence[float], rates: Sequence[float], ix: float, iy: float,

@@ -55,11 +55,14 @@ from std_msgs.msg import String
 
 from quad_common import exit_codes, graph, topics
 from quad_common.graph import NodeSpec
+from quad_common.interfaces import LockstepCore
 from quad_common.layouts import MessageError
 from quad_common.measurement import input_view
+from quad_common.steps import step_count
 from quad_common.topics import NAMESPACE, Topic
 
-from . import codecs
+from . import cdr, codecs
+from .node_main import RunState
 from .qos import (
     announcement_qos,
     announcement_subscription_qos,
@@ -97,25 +100,25 @@ def publishers_of(node: Node, name: str) -> list[str]:
     return out
 
 
-class LockstepNode(Node):
+class LockstepNode(RunState, Node):
     """A node of the lockstep round: the spec's inputs -> ``core.step`` -> the spec's outputs."""
 
     def __init__(self, spec: NodeSpec, **kwargs: Any) -> None:
         kwargs.setdefault('namespace', NAMESPACE)
         super().__init__(spec.name, **kwargs)
         self.spec = spec
-        # controller gains and switches may change at run time if the core can take them
-        core_class = graph.import_object(spec.core) if spec.core else None
+        # controller gains and switches may change at run time if the core takes them
+        core_class = graph.core_class(spec)       # refused here when it is no LockstepCore
         mutable = ([p.name for p in graph.parameter_specs(spec.name) if p.mutable]
-                   if hasattr(core_class, 'update') else [])
+                   if core_class.takes_updates else [])
         self.params = declare_and_validate(self, spec.name, mutable=mutable)
         self._changed: dict[str, Any] = {}
         if mutable:
             self.add_post_set_parameters_callback(self._on_parameters_set)
         self.dt = self.params['time_step']
-        self.last_step = int(round(self.params['duration'] / self.dt))
+        self.last_step = step_count(self.params['duration'], self.dt)
         self.sim_clock = guard_sim_time(self, self.dt, self.last_step)  # checks /clock
-        self.core = graph.build_core(spec, self.params)
+        self.core: LockstepCore = core_class(self.params)
         self.expected_step = 0
         self.rejected = 0
         self.counts: dict[str, int] = {}        # rejections by reason
@@ -133,7 +136,6 @@ class LockstepNode(Node):
         self._last_progress = time.monotonic()
         self._started = self._last_progress
         self._last_wait_log = 0.0
-        self._foreign: set[str] = set()
         self._out_pubs: list[tuple[Topic, str, Any, codecs.Encoder]] = []
         pub_qos = publisher_qos()
         for topic in spec.all_outputs:
@@ -183,8 +185,13 @@ class LockstepNode(Node):
 
     # --- hooks --------------------------------------------------------------------------------
     def encoder(self, topic: Topic) -> codecs.Encoder:
-        """How ``topic`` is serialized (a subclass may add, e.g., covariances)."""
-        return codecs.topic_encoder(topic, self.dt)
+        """How ``topic`` is serialized: an odometry with the core's covariances."""
+        covariances = self.core.covariances(topic.key)
+        if covariances is None:
+            return codecs.topic_encoder(topic, self.dt)
+        pose, twist = covariances
+        return codecs.topic_encoder(topic, self.dt, (cdr.covariance_bytes(pose),
+                                                     cdr.covariance_bytes(twist)))
 
     def on_ready(self) -> None:
         """Called once the node is ready (the plant opens step 0 from here)."""
@@ -248,15 +255,15 @@ class LockstepNode(Node):
                 missing.append(f'a publisher of {name}')
         for topic, _, pub, _ in self._out_pubs:
             name = self.resolve_topic_name(topic.name)
-            others = publishers_of(self, name)
-            if me in others:      # this node once; another graph's node may have its name
-                others.remove(me)
-            if others and set(others) == {me} and not self._busy_copies():
+            rivals = publishers_of(self, name)
+            if me in rivals:      # this node once; another graph's node may have its name
+                rivals.remove(me)
+            if rivals and set(rivals) == {me} and not self._busy_copies():
                 return f'the later copy of {me} to exit'   # it exits on the claims
-            if others:
-                if self._busy(others):
+            if rivals:
+                if self._busy(rivals):
                     self.fail(f'domain {self._domain()} already has '
-                              f'{", ".join(sorted(others))} publishing {name}: another graph '
+                              f'{", ".join(sorted(rivals))} publishing {name}: another graph '
                               'on this domain? choose another ROS_DOMAIN_ID',
                               exit_codes.BAD_INPUT)
                     return 'refused'
@@ -517,7 +524,7 @@ class LockstepNode(Node):
             self.destroy_subscription(self._join_probe)
             self._join_probe = None
         self._last_progress = time.monotonic()
-        failure = getattr(self.core, 'failure', None)
+        failure = self.core.failure
         if failure is not None:
             self.fail(failure, exit_codes.DIVERGED)
             return
@@ -540,9 +547,6 @@ class LockstepNode(Node):
             name = self.resolve_topic_name(topic.name)
             pubs = publishers_of(self, name)
             if len(pubs) > 1:
-                for p in pubs:
-                    if (name, p) not in self._foreign:
-                        self._foreign.add((name, p))  # type: ignore[arg-type]
                 self.get_logger().warn(
                     f'{len(pubs)} publishers on {name} ({", ".join(sorted(pubs))}) at step '
                     f'{self.expected_step}: a message of a foreign publisher that carries the '

@@ -65,7 +65,7 @@ import numpy as np
 from quad_common.interfaces import SensorModel
 from quad_common.parameters import SEED, ParamSpec
 from quad_common.registry import Registry
-from quad_common.rotations import rotation_from_quaternion_wxyz
+from quad_common.rotations import quaternion_product_wxyz, rotation_from_quaternion_wxyz
 from quad_common.samples import OdometryRow
 
 #: Second word of the noise generator's seed, ``default_rng([seed, SENSOR_STREAM])``: a
@@ -144,24 +144,16 @@ class NoisySensor:
     """Gaussian noise, constant bias and a whole-step latency (see the module docstring)."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        self.sigmas = (float(params.get('sensor_position_noise', 0.0)),
-                       float(params.get('sensor_velocity_noise', 0.0)),
-                       float(params.get('sensor_attitude_noise', 0.0)),
-                       float(params.get('sensor_rate_noise', 0.0)))
-        self.biases = tuple(tuple(float(b) for b in params.get(name, (0.0, 0.0, 0.0)))
-                            for name in ('sensor_position_bias', 'sensor_velocity_bias',
-                                         'sensor_attitude_bias', 'sensor_rate_bias'))
-        for b in self.biases:
-            if len(b) != 3:
-                raise ValueError(f'a sensor bias needs 3 components, got {b!r}')
-        self.latency = int(params.get('sensor_latency_steps', 0))
-        if self.latency < 0:
-            raise ValueError(f'sensor_latency_steps must be >= 0, got {self.latency}')
-        self.scope = str(params.get('sensor_latency_scope', 'all'))
-        if self.scope not in LATENCY_SCOPES:
-            raise ValueError(f'sensor_latency_scope must be one of {", ".join(LATENCY_SCOPES)}, '
-                             f'got {self.scope!r}')
-        self.seed = int(params['seed'])
+        # validated by the host (NOISY_PARAMETERS): floats, 3-tuples, the allowed scope
+        self.sigmas = tuple(params[name] for name in (
+            'sensor_position_noise', 'sensor_velocity_noise', 'sensor_attitude_noise',
+            'sensor_rate_noise'))
+        self.biases = tuple(tuple(params[name]) for name in (
+            'sensor_position_bias', 'sensor_velocity_bias', 'sensor_attitude_bias',
+            'sensor_rate_bias'))
+        self.latency = params['sensor_latency_steps']
+        self.scope = params['sensor_latency_scope']
+        self.seed = params['seed']
         sp, sv, sa, sr = self.sigmas
         self.covariance = (_diagonal6(sp * sp, sa * sa), _diagonal6(sv * sv, sr * sr))
         self.reset()
@@ -175,7 +167,7 @@ class NoisySensor:
         self._first: OdometryRow | None = None
         self._pending: deque[OdometryRow] = deque()
 
-    def _draws(self) -> list[float]:
+    def draws(self) -> list[float]:
         """The 12 standard normals of the next step."""
         if self._row >= BLOCK:
             self._block = self._rng.standard_normal((BLOCK, DRAWS_PER_STEP)).tolist()
@@ -196,11 +188,7 @@ class NoisySensor:
             half = 0.5 * angle
             s = math.sin(half) / angle
             dw, dx, dy, dz = math.cos(half), s * tx, s * ty, s * tz
-            # q (x) dq (Hamilton product, q and dq as w, x, y, z)
-            mw = qw * dw - qx * dx - qy * dy - qz * dz
-            mx = qw * dx + qx * dw + qy * dz - qz * dy
-            my = qw * dy - qx * dz + qy * dw + qz * dx
-            mz = qw * dz + qx * dy - qy * dx + qz * dw
+            mw, mx, my, mz = quaternion_product_wxyz(qw, qx, qy, qz, dw, dx, dy, dz)  # q (x) dq
             norm = math.sqrt(mw * mw + mx * mx + my * my + mz * mz)
             qw, qx, qy, qz = mw / norm, mx / norm, my / norm, mz / norm
         return OdometryRow(x + bpx + sp * n[0], y + bpy + sp * n[1], z + bpz + sp * n[2],
@@ -214,7 +202,7 @@ class NoisySensor:
             raise ValueError(f'sensor model called for step {k}, expected step {self._next_k} '
                              '(once per step, in order; reset() to start again)')
         self._next_k += 1
-        meas = self.corrupt(truth, self._draws())
+        meas = self.corrupt(truth, self.draws())
         if self.latency == 0:
             return meas
         if self._first is None:

@@ -17,7 +17,8 @@ from . import transcendental as tx
 
 
 def rotation_from_euler(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """``so3.rotation_from_euler``: ``Rz(yaw) Ry(pitch) Rx(roll)`` as (3, 3, B)."""
+    """``quad_common.rotations.rotation_from_euler``: ``Rz(yaw) Ry(pitch) Rx(roll)``, as
+    (3, 3, B)."""
     cr, sr = tx.cos(roll), tx.sin(roll)
     cp, sp = tx.cos(pitch), tx.sin(pitch)
     cy, sy = tx.cos(yaw), tx.sin(yaw)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
+from quad_common.finite import clamp
 from quad_common.measurement import Measurement
 from quad_common.parameters import check_horizons, float_spec, int_spec, list_spec, str_spec
 from quad_common.rotations import wrap_angle
@@ -79,6 +80,11 @@ class EsoMpcPositionLaw:
     """Section 4.1: integral error-model MPC with observer compensation."""
 
     def __init__(self, p: Mapping[str, Any]) -> None:
+        self._configure(p)
+        self._integral = [0.0, 0.0, 0.0]
+
+    def _configure(self, p: Mapping[str, Any]) -> None:
+        """Settings and MPCs from the parameters (the MPCs hold no state)."""
         self.mass, self.gravity, self.dt = p['mass'], p['gravity'], p['time_step']
         self.max_tilt, self.min_thrust, self.max_thrust = (p['max_tilt'], p['min_thrust'],
                                                            p['max_thrust'])
@@ -91,14 +97,11 @@ class EsoMpcPositionLaw:
         self._qp = None
         if p['mpc_solver'] == 'osqp':
             self._qp = tuple(ConstrainedMPC(m) for m in (self.mpc_z, self.mpc_x, self.mpc_y))
-        self._integral = [0.0, 0.0, 0.0]
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New MPC weights from the next step (run time): the MPCs are rebuilt (they hold no
         state), the integral of the error is kept."""
-        integral = self._integral
-        self.__init__(params)  # type: ignore[misc]
-        self._integral = integral
+        self._configure(params)
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
@@ -119,10 +122,7 @@ class EsoMpcPositionLaw:
             u1_move = self._qp[0].first_move(ez, b_z, self.min_thrust - u1_ref + comp_z,
                                              self.max_thrust - u1_ref + comp_z)
         thrust = u1_ref + u1_move - comp_z                   # eq 23
-        # min(max(thrust, lo), hi) as conditionals (the same, NaN included)
-        lo, hi = self.min_thrust, self.max_thrust
-        thrust = lo if lo > thrust else thrust
-        thrust = hi if hi < thrust else thrust
+        thrust = clamp(thrust, self.min_thrust, self.max_thrust)
         if thrust <= 0.0:
             # No thrust (clipped to min_thrust = 0, e.g. by a noisy vertical velocity): the
             # x-y input gain b = U1/m is 0 and eq 15/24 divide by it.  With no thrust there
@@ -152,6 +152,10 @@ class EsoMpcAttitudeLaw:
     """Section 4.2: MPC per angle on the feedback-linearised double integrators."""
 
     def __init__(self, p: Mapping[str, Any]) -> None:
+        self._configure(p)
+
+    def _configure(self, p: Mapping[str, Any]) -> None:
+        """Settings and MPCs from the parameters (the MPCs hold no state)."""
         self.inertia = (p['inertia_xx'], p['inertia_yy'], p['inertia_zz'])
         a, b0 = double_integrator_model(p['time_step'])
         q, r = p['q_attitude'], p['r_attitude']
@@ -163,7 +167,7 @@ class EsoMpcAttitudeLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New MPC weights from the next step (run time): the MPCs are rebuilt (no state)."""
-        self.__init__(params)  # type: ignore[misc]
+        self._configure(params)
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:

@@ -8,6 +8,7 @@ import numpy as np
 from batch_law_runs import assert_bits
 
 from quad_batch.laws import so3 as bso3
+from quad_common import rotations
 from quad_control import so3
 
 
@@ -53,9 +54,9 @@ def test_rotation_errors():
     rates[:, :3] = (0.0, -0.0, 0.0)
     r_d = bso3.rotation_from_euler(*e_d)
     r = bso3.rotation_from_euler(*e)
-    want_rd = [so3.rotation_from_euler(*map(float, e_d[:, b])) for b in range(n)]
+    want_rd = [rotations.rotation_from_euler(*map(float, e_d[:, b])) for b in range(n)]
     assert_bits(r_d.reshape(9, n), np.array(want_rd).T, 'rotation_from_euler')
-    want_r = [so3.rotation_from_euler(*map(float, e[:, b])) for b in range(n)]
+    want_r = [rotations.rotation_from_euler(*map(float, e[:, b])) for b in range(n)]
     assert_bits(bso3.attitude_error(r_d, r),
                 np.array([so3.attitude_error(want_rd[b], want_r[b]) for b in range(n)]).T,
                 'attitude_error')

@@ -234,14 +234,14 @@ class RecorderNode(AcknowledgingSink):
             name = raw.strip()
             if not name:
                 continue
-            t = by_name.get(name)
-            if t is None:
+            found = by_name.get(name)
+            if found is None:
                 msg = (f"invalid parameter 'topics' = {spec!r}: {name!r} is not a topic of the "
                        f"graph (allowed: {', '.join(x.name for x in topics.RECORDED)})")
                 self.get_logger().fatal(msg)
                 raise InvalidParametersExit(f'{self.get_name()}: {msg}')
-            if t not in out:
-                out.append(t)
+            if found not in out:
+                out.append(found)
         return out
 
     def _json_param(self, key: str, text: str, fatal: bool = False) -> str | None:
@@ -294,7 +294,7 @@ class RecorderNode(AcknowledgingSink):
                 taken = seq is not None and step is not None and seq.offer(step, raw)
                 if not taken and seq is not None:
                     self._rejections.note(name, seq)
-                if is_clock and taken:      # the run's own /clock moves the timeline
+                if is_clock and taken and step is not None:  # the run's own /clock: the timeline
                     self._sim_ns = step_ns(step, dt)
                 t_ns = self._sim_ns
                 write(conn, t_ns, raw)
@@ -348,6 +348,10 @@ class RecorderNode(AcknowledgingSink):
     def counts(self) -> dict[str, int]:
         """Messages written so far, by resolved topic name."""
         return dict(self.writer.counts)
+
+    def output_publishers(self) -> list[Any]:
+        """``run_node`` waits at exit for the acknowledgements of these (every publisher)."""
+        return list(self.publishers)
 
     @property
     def finished(self) -> bool:

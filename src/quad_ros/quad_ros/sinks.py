@@ -71,8 +71,9 @@ class LateSubscriptions:
                 msg_class, name, callback, sink_qos(infos), raw=True)
             if self._on_subscribed is not None:
                 self._on_subscribed(name)
-        if self.complete and getattr(self, '_timer', None) is not None:
-            self.node.destroy_timer(self._timer)
+        timer = getattr(self, '_timer', None)
+        if self.complete and timer is not None:
+            self.node.destroy_timer(timer)
             self._timer = None
 
 

@@ -48,14 +48,13 @@ class BatchedFirstMove:
         self.n, self.terms, self.groups, self.cases = n, terms, groups, cases
         self.coef = np.zeros((n, terms, groups, cases))
         self.lam = np.zeros((terms, groups, cases))
-        self.unit_div = np.ones((terms, groups, cases))   # b = 1: (1.0 * 1.0) lam + 1.0
         for g, group in enumerate(models):
             for b, mpc in enumerate(group):
                 for i, (lam, *row) in enumerate(mpc._terms):
                     self.lam[i, g, b] = lam
                     self.coef[:, i, g, b] = row
-                for i, (div, *_) in enumerate(mpc._unit_terms):
-                    self.unit_div[i, g, b] = div
+        # b = 1: the scalar's divisor (b * b) lam + 1.0 with b * b = 1.0, made once
+        self.unit_div = 1.0 * self.lam + 1.0
         shape = (terms, groups, cases)
         self._num = np.empty(shape)
         self._tmp = np.empty(shape)

@@ -59,8 +59,9 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
+from quad_common.finite import clamp
 from quad_common.measurement import Measurement
-from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec, resolve
+from quad_common.parameters import ParamSpec, bool_spec, float_spec, list_spec
 from quad_common.rotations import wrap_angle
 from quad_common.samples import (
     AttitudeCommand,
@@ -102,15 +103,6 @@ INDI_ATTITUDE_PARAMETERS: tuple[ParamSpec, ...] = (
 PARAMETERS = INDI_POSITION_PARAMETERS + INDI_ATTITUDE_PARAMETERS
 
 
-def _own(params: Mapping[str, Any], specs: tuple[ParamSpec, ...]) -> dict[str, Any]:
-    """This law's parameters from the host's (validated again; defaults where absent)."""
-    return resolve(specs, {s.name: params[s.name] for s in specs if s.name in params})
-
-
-def _clip(v: float, lo: float, hi: float) -> float:
-    return lo if v < lo else (hi if v > hi else v)
-
-
 def indi_torque(tau_f: Sequence[float], alpha_cmd: Sequence[float], alpha_f: Sequence[float],
                 inertia: Sequence[float]) -> Vec3:
     """Smeur et al. (2016) increment: ``tau = tau_f + I (alpha_cmd - alpha_f)``."""
@@ -139,7 +131,7 @@ def mixer_applied(control: Sequence[float], lam: float, mu: float, arm: float,
     yaw = control[3] / mu
     odd, even = 0.5 * (total - yaw), 0.5 * (total + yaw)
     raw = (0.5 * (odd - pitch), 0.5 * (even - roll), 0.5 * (odd + pitch), 0.5 * (even + roll))
-    s1, s2, s3, s4 = (_clip(s, 0.0, w_max_sq) for s in raw)
+    s1, s2, s3, s4 = (clamp(s, 0.0, w_max_sq) for s in raw)
     if (s1, s2, s3, s4) == raw:
         return (control[0], control[1], control[2], control[3]), False
     return (lam * (s1 + s2 + s3 + s4), lam * arm * (s4 - s2), lam * arm * (s3 - s1),
@@ -150,7 +142,7 @@ class IndiPositionLaw:
     """Tal and Karaman (2021) outer loop: thrust-vector increment, exact b3 -> roll, pitch."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        own = _own(params, INDI_POSITION_PARAMETERS)
+        own = params
         self.mass = float(params['mass'])
         self.gravity = float(params['gravity'])
         self.dt = float(params['time_step'])
@@ -180,7 +172,7 @@ class IndiPositionLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New gains from the next step (run time); the filters keep their state."""
-        own = _own(params, INDI_POSITION_PARAMETERS)
+        own = params
         self.kp, self.kd = own['indi_kp_pos'], own['indi_kd_pos']
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
@@ -203,7 +195,7 @@ class IndiPositionLaw:
                  ay + kp[1] * (y - pos[1]) + kd[1] * (vy - vel[1]),
                  az + kp[2] * (z - pos[2]) + kd[2] * (vz - vel[2]))
         t_cmd = indi_thrust(t_f, a_cmd, a_f, self.mass)
-        thrust = _clip(t_cmd[0] * b3[0] + t_cmd[1] * b3[1] + t_cmd[2] * b3[2],
+        thrust = clamp(t_cmd[0] * b3[0] + t_cmd[1] * b3[1] + t_cmd[2] * b3[2],
                        self.min_thrust, self.max_thrust)
         n = norm(t_cmd)
         b3_d = (0.0, 0.0, 1.0) if n == 0.0 else (t_cmd[0] / n, t_cmd[1] / n, t_cmd[2] / n)
@@ -218,7 +210,7 @@ class IndiAttitudeLaw:
     """Smeur et al. (2016) inner loop: torque increment from filtered angular acceleration."""
 
     def __init__(self, params: Mapping[str, Any]) -> None:
-        own = _own(params, INDI_ATTITUDE_PARAMETERS)
+        own = params
         self.inertia = (float(params['inertia_xx']), float(params['inertia_yy']),
                         float(params['inertia_zz']))
         self.dt = float(params['time_step'])
@@ -247,7 +239,7 @@ class IndiAttitudeLaw:
 
     def update(self, params: Mapping[str, Any]) -> None:
         """New gains from the next step (run time); the filters keep their state."""
-        own = _own(params, INDI_ATTITUDE_PARAMETERS)
+        own = params
         self.k_att, self.k_rate = own['indi_k_att'], own['indi_k_rate']
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3

@@ -501,6 +501,7 @@ def points_of(table) -> Any:
         rows.append({'law': law, 'condition': cond, 'budget_label': label,
                      'budget': g.budget.iloc[0], 'n': len(g),
                      'failed': int((g.status != 'ok').sum()),
+                     'saturated': int((g.saturation_steps.fillna(0) > 0).sum()),
                      'effort': float(ok.effort.mean()) if len(ok) else math.nan,
                      'rmse': float(ok.rmse.mean()) if len(ok) else math.nan,
                      'rmse_lo': lo, 'rmse_hi': hi,
@@ -639,12 +640,15 @@ def report(table_path: Path = TABLE, out: Path = DOC, fig_path: Path = FIGURE) -
             cells.append(f'{LABELS[best.law]} {best.rmse:.4f}')
         lines.append(f'| {label} | ' + ' | '.join(cells) + ' |')
     lines += ['', '## Every point', '',
+              'Saturated = evaluation runs in which a rotor saturated at least once (no tuned '
+              'point saturates on its tuning runs; the published gains may).', '',
               '| law | condition | budget | tuning effort | effort | RMSE [95 % CI] | failed | '
-              'on the front |', '|---|---|---|---:|---:|---|---:|---|']
+              'saturated | on the front |', '|---|---|---|---:|---:|---|---:|---:|---|']
     for r in pts.itertuples():
         lines.append(f'| {LABELS[r.law]} | {r.condition} | {r.budget_label} | '
                      f'{r.tuning_effort:.3f} | {r.effort:.3f} | {r.rmse:.4f} [{r.rmse_lo:.4f}, '
-                     f'{r.rmse_hi:.4f}] | {r.failed}/{r.n} | {"yes" if r.front else ""} |')
+                     f'{r.rmse_hi:.4f}] | {r.failed}/{r.n} | {r.saturated}/{r.n} | '
+                     f'{"yes" if r.front else ""} |')
     out.write_text('\n'.join(lines) + '\n')
     return out
 

@@ -125,3 +125,15 @@ def test_step_order_is_derived_and_ends_with_the_plant():
     for spec in graph.STEP_ORDER:
         assert set(spec.inputs) <= produced, spec.name
         produced.update(spec.outputs)
+
+
+def test_no_package_holds_more_than_18_percent_of_the_package_code():
+    """Packages stay small and of one job: none holds more than 18 % of the lines of the
+    packages' modules (their tests and setup.py not counted)."""
+    lines = {}
+    for pkg in sorted(p.name for p in (ROOT / 'src').iterdir() if (p / 'package.xml').exists()):
+        lines[pkg] = sum(len(f.read_text().splitlines())
+                         for f in (ROOT / 'src' / pkg / pkg).rglob('*.py'))
+    total = sum(lines.values())
+    biggest = max(lines, key=lines.get)
+    assert lines[biggest] <= 0.18 * total, (biggest, lines[biggest], total)

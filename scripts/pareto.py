@@ -202,9 +202,8 @@ def spaces() -> dict[str, Space]:
 def published(law: str) -> dict[str, Any]:
     """The law as the study flies it today (the paper's ESO-MPC, the tuned baselines)."""
     from quad_bringup import study_grid, sweep
-    name = law
-    return {**sweep.preset_values(study_grid.CONTROLLER_PRESETS.get(name, ())),
-            **study_grid.CONTROLLERS[name]}
+    return {**sweep.preset_values(study_grid.CONTROLLER_PRESETS.get(law, ())),
+            **study_grid.CONTROLLERS[law]}
 
 
 # --------------------------------------------------------------------------------------------

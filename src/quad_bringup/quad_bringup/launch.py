@@ -37,6 +37,7 @@ import yaml
 from quad_common import graph, topics
 from quad_common.hashing import parameter_hash
 from quad_common.records import RunRecord
+from quad_common.steps import step_count
 from quad_common.topics import NAMESPACE
 from quad_ros import dds_profile
 
@@ -124,7 +125,7 @@ def _prepare_only(outputs: 'Outputs', params: dict, params_file: Path, run_info:
                   storage: str) -> int:
     """--prepare: parameters.yaml and recorder.yaml for nodes started by hand; no run."""
     dt = params['plant']['time_step']
-    last = int(round(params['plant']['duration'] / dt))
+    last = step_count(params['plant']['duration'], dt)
     over = _recorder_overrides(outputs.out / 'bag', storage, params, run_info, last * dt)
     doc = {f'/{NAMESPACE}/{graph.RECORDER.name}': {'ros__parameters': over}}
     recorder_file = outputs.write_text(RECORDER_PARAMS, yaml.safe_dump(

@@ -11,6 +11,7 @@ from typing import Any, Sequence
 
 from quad_common import graph, topics
 from quad_common.records import RunRecord
+from quad_common.steps import step_count
 from quad_common.topics import NAMESPACE
 
 from . import scenario
@@ -104,7 +105,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
     specs = list(nodes_to_start) if nodes_to_start is not None else list(graph.NODES)
     names = [s.name for s in specs]
     dt = params['plant']['time_step']
-    last = int(round(params['plant']['duration'] / dt))
+    last = step_count(params['plant']['duration'], dt)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list = []
@@ -207,7 +208,7 @@ def run_processes(params: dict, params_file: Path, bag: Path | None, storage: st
     if bag is None:
         specs = [s for s in specs if s.name != graph.RECORDER.name]
     dt = params['plant']['time_step']
-    last = int(round(params['plant']['duration'] / dt))
+    last = step_count(params['plant']['duration'], dt)
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
                QUAD_PARENT_PID=str(os.getpid()), PYTHONPATH=child_pythonpath())
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')

@@ -53,7 +53,7 @@ from rclpy.qos import DurabilityPolicy
 
 from quad_common import exit_codes, graph, topics
 from quad_common.layouts import MessageError
-from quad_common.steps import StepSequence, waited
+from quad_common.steps import StepSequence, step_count, waited
 from quad_ros.cdr import stamp_reader
 from quad_ros.codecs import step_ns, step_of_time
 from quad_ros.lockstep import message_class
@@ -217,7 +217,7 @@ class RecorderNode(AcknowledgingSink):
 
     def set_stop_after(self, t: float) -> None:
         """Finish once every step topic's sequence reaches the step of time ``t``."""
-        self._last_step = int(round(t / self.dt)) if t > 0 else None
+        self._last_step = step_count(t, self.dt) if t > 0 else None
         for seq in self.sequences.values():
             seq.last_step = self._last_step
 

@@ -267,13 +267,18 @@ def test_a_node_started_alone_gives_up_after_its_startup_timeout(tmp_path, domai
     assert took < 30, took
 
 
-def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, domain_id):
+@pytest.mark.parametrize('stagger', (0.0, 3.0), ids=('together', 'second_after_the_start'))
+def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, domain_id,
+                                                                   stagger):
     """``--without wind``, then two copies of the wind node started at once (as two
     ``ros2 run quad_wind wind``): the one with the later claim exits 2 with one line naming
     the other copy, the earlier stays, and the run completes bit for bit as the no-ROS loop
-    (the graph does not wait for ever, and nobody else refuses)."""
+    (the graph does not wait for ever, and nobody else refuses).  Also when the second copy
+    comes once the run is under way with the first (as on a loaded machine: CI once saw the
+    late-join refusal win the race against the claim): the copy is named, not a late join."""
     import subprocess
     import sys
+    import time
 
     import numpy as np
 
@@ -282,13 +287,20 @@ def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, dom
     out = tmp_path / 'run'
     children = launching.Children()
     try:
-        proc = children.launch('--duration', '2', '--timeout', '120', '--domain-id',
+        paced = ('--real-time-factor', '1') if stagger else ()
+        proc = children.launch('--duration', '6' if stagger else '2', '--timeout', '120', *paced,
+                               '--domain-id',
                                str(domain_id), '--without', 'wind', out=out)
         launching.wait_for(lambda: (out / 'parameters.yaml').exists(), 60, 'parameters.yaml')
         cmd = [sys.executable, '-m', graph.WIND.module, '--ros-args', '-r', '__ns:=/quad',
                '--params-file', str(out / 'parameters.yaml')]
-        copies = [subprocess.Popen(cmd, env=launching.env(domain_id), stdout=subprocess.PIPE,
-                                   stderr=subprocess.PIPE, text=True) for _ in range(2)]
+        copies = []
+        for i in range(2):
+            if i and stagger:      # the run (paced at real time) is under way by then
+                time.sleep(stagger)
+            copies.append(subprocess.Popen(cmd, env=launching.env(domain_id),
+                                           stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                           text=True))
         children.procs.extend(copies)
         _, err = proc.communicate(timeout=150)
         results = [c.communicate(timeout=60) for c in copies]
@@ -303,7 +315,8 @@ def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, dom
     winner = next(c for c in copies if c.returncode == 0)
     assert f'pid {winner.pid}' in lines[0], lines[0]
     rec = launch.load_record(out / 'record.npz')
-    ref = loop.run(scenario.load([scenario.scenario_path('paper')], {'duration': 2.0}))
+    ref = loop.run(scenario.load([scenario.scenario_path('paper')],
+                                 {'duration': 6.0 if stagger else 2.0}))
     for topic in ref.data:
         assert np.array_equal(rec.data[topic], ref.data[topic]), topic
 

@@ -83,6 +83,9 @@ NAME_WAIT = 2.0
 #: Seconds publishers that share a node name may stand before they count as another graph
 #: (a second copy of a node exits on the claims well within this).
 COPY_WAIT = 10.0
+#: How long a node that joined a run under way waits before it says so (s, wall time): a
+#: claim of an earlier copy of it, which names that copy instead, arrives within this.
+JOIN_SETTLE = 1.0
 
 
 def message_class(type_name: str) -> type:
@@ -177,6 +180,7 @@ class LockstepNode(RunState, Node):
         self._settled_since: float | None = None
         self._busy_since: float | None = None
         self._copies_since: float | None = None
+        self._late_join: Any = None
         self._timer_hint = False
         self._lead_out = False          # a lead output (the plant's step) has gone out
         self._startup = self.create_timer(STARTUP_PERIOD, self._check_startup, clock=steady)
@@ -467,10 +471,22 @@ class LockstepNode(RunState, Node):
         name = topics.CLOCK.name
         if len(publishers_of(self, name)) != 1:
             return              # not the run's plant alone: a rogue clock proves nothing
-        self.fail(f'joined a run already at step {k} on domain {self._domain()} ({name}): a '
-                  'node cannot join the lockstep after step 0; restart the whole graph, or '
-                  'run it free (--set sync=free), where a node may join at any time',
-                  exit_codes.BAD_INPUT)
+        if self._late_join is not None:
+            return
+        message = (f'joined a run already at step {k} on domain {self._domain()} ({name}): a '
+                   'node cannot join the lockstep after step 0; restart the whole graph, or '
+                   'run it free (--set sync=free), where a node may join at any time')
+        # Said after JOIN_SETTLE s: a copy of this node that is the run's own has claimed the
+        # name before this one, and its claim (transient local) may arrive a moment after the
+        # /clock history; that refusal names the copy, and the first refusal is the one said.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._late_join = self.create_timer(
+            JOIN_SETTLE, lambda: self._say_late_join(message), clock=steady)
+
+    def _say_late_join(self, message: str) -> None:
+        if self._late_join is not None:
+            self.destroy_timer(self._late_join)
+        self.fail(message, exit_codes.BAD_INPUT)
 
     def _run_held(self, k: int) -> None:
         inputs, self._inbox = self._inbox, {}

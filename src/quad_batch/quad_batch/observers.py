@@ -80,7 +80,26 @@ def _bank(params: Sequence[Mapping[str, Any]], name: str, gravity: Array | None
                         [p['eso_discretisation'] for p in params], gravity)
 
 
-class BatchPositionCore:
+class _Compensated:
+    """The observers' disturbance estimate a law gets: zeros where ``eso_enabled`` is false."""
+
+    observer: BatchESOBank
+    enabled: Array
+    all_enabled: bool
+
+    def _compensate(self, params: Sequence[Mapping[str, Any]]) -> None:
+        self.enabled = np.array([bool(p['eso_enabled']) for p in params])
+        self.all_enabled = bool(self.enabled.all())
+
+    def disturbance(self) -> tuple[Array, Array, Array]:
+        d = self.observer.E[2]
+        if self.all_enabled:
+            return d[0].copy(), d[1].copy(), d[2].copy()
+        return (np.where(self.enabled, d[0], 0.0), np.where(self.enabled, d[1], 0.0),
+                np.where(self.enabled, d[2], 0.0))
+
+
+class BatchPositionCore(_Compensated):
     """``PositionCore``: observers, the (batched or adapted) position law, observers."""
 
     def __init__(self, params: Sequence[Mapping[str, Any]], law: Any) -> None:
@@ -89,16 +108,8 @@ class BatchPositionCore:
         gravity[2] = [p['gravity'] for p in params]
         self.observer = _bank(params, 'position_eso_bandwidth', gravity)
         self.mass = np.array([p['mass'] for p in params], dtype=float)
-        self.enabled = np.array([bool(p['eso_enabled']) for p in params])
-        self.all_enabled = bool(self.enabled.all())
+        self._compensate(params)
         self.law = law
-
-    def disturbance(self) -> tuple[Array, Array, Array]:
-        d = self.observer.E[2]
-        if self.all_enabled:
-            return d[0].copy(), d[1].copy(), d[2].copy()
-        return (np.where(self.enabled, d[0], 0.0), np.where(self.enabled, d[1], 0.0),
-                np.where(self.enabled, d[2], 0.0))
 
     def step(self, meas: Measurement, ref: Any) -> tuple[Any, Array]:
         obs = self.observer
@@ -112,21 +123,13 @@ class BatchPositionCore:
         return setpoint, obs.row()
 
 
-class BatchAttitudeCore:
+class BatchAttitudeCore(_Compensated):
     """``AttitudeCore``: observers, the (batched or adapted) attitude law, observers."""
 
     def __init__(self, params: Sequence[Mapping[str, Any]], law: Any) -> None:
         self.observer = _bank(params, 'attitude_eso_bandwidth', None)
-        self.enabled = np.array([bool(p['eso_enabled']) for p in params])
-        self.all_enabled = bool(self.enabled.all())
+        self._compensate(params)
         self.law = law
-
-    def disturbance(self) -> tuple[Array, Array, Array]:
-        d = self.observer.E[2]
-        if self.all_enabled:
-            return d[0].copy(), d[1].copy(), d[2].copy()
-        return (np.where(self.enabled, d[0], 0.0), np.where(self.enabled, d[1], 0.0),
-                np.where(self.enabled, d[2], 0.0))
 
     def step(self, meas: Measurement, setpoint: Any) -> tuple[Any, Array]:
         obs = self.observer

@@ -16,6 +16,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quad_common.parameters import resolve
+
 from . import transcendental as tx
 
 Params = Sequence[Mapping[str, Any]]
@@ -36,6 +38,11 @@ def check_params(params: Params) -> list[Mapping[str, Any]]:
 def column(params: Params, name: str) -> np.ndarray:
     """Float parameter ``name`` of every case, shape (B,)."""
     return np.array([float(p[name]) for p in params], dtype=float)
+
+
+def law_parameters(params: Params, specs: tuple) -> list[dict[str, Any]]:
+    """Each case's law parameters (``specs``), validated and defaulted as the scalar law does."""
+    return [resolve(specs, {s.name: p[s.name] for s in specs if s.name in p}) for p in params]
 
 
 def columns(params: Params, name: str, n: int) -> np.ndarray:

@@ -9,7 +9,6 @@ from typing import Any, Mapping
 import numpy as np
 
 from quad_common.measurement import Measurement
-from quad_common.parameters import resolve
 from quad_common.samples import AttitudeCommand, AttitudeSetpoint, ControlInput, ReferenceSample
 from quad_control.laws.indi import INDI_ATTITUDE_PARAMETERS, INDI_POSITION_PARAMETERS
 
@@ -19,6 +18,8 @@ from .common import (
     as_tuple,
     check_params,
     column,
+    columns,
+    law_parameters,
     virtual_from_torques,
     wrap_angle,
 )
@@ -28,25 +29,12 @@ from .so3 import limit_constants, limit_tilt, roll_pitch_from_axis
 Vec3 = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
-def _own(params: Params, specs: tuple) -> list[dict[str, Any]]:
-    """Each case's law parameters, validated and defaulted as the scalar law does."""
-    return [resolve(specs, {s.name: p[s.name] for s in specs if s.name in p}) for p in params]
-
-
-def _vectors(own: list[Mapping[str, Any]], name: str) -> np.ndarray:
-    return np.ascontiguousarray(np.array([[float(v) for v in o[name]] for o in own]).T)
-
-
-def _scalars(own: list[Mapping[str, Any]], name: str) -> np.ndarray:
-    return np.array([float(o[name]) for o in own])
-
-
 class BatchedIndiPositionLaw:
     """``IndiPositionLaw`` over B cases (ignores the disturbance, as the scalar does)."""
 
     def __init__(self, params: Params) -> None:
         params = check_params(params)
-        own = _own(params, INDI_POSITION_PARAMETERS)
+        own = law_parameters(params, INDI_POSITION_PARAMETERS)
         self.cases = len(params)
         self.mass = column(params, 'mass')
         self.gravity = column(params, 'gravity')
@@ -56,14 +44,14 @@ class BatchedIndiPositionLaw:
         self.min_thrust = column(params, 'min_thrust')
         self.max_thrust = column(params, 'max_thrust')
         self._set_gains(own)
-        cutoff = _scalars(own, 'indi_accel_filter_cutoff')
-        damping = _scalars(own, 'indi_accel_filter_damping')
+        cutoff = column(own, 'indi_accel_filter_cutoff')
+        damping = column(own, 'indi_accel_filter_damping')
         self.accel_filter = BatchedLowPass(cutoff, damping, self.dt)
         self.thrust_filter = BatchedLowPass(cutoff, damping, self.dt)
         self.reset()
 
     def _set_gains(self, own: list[Mapping[str, Any]]) -> None:
-        self.kp, self.kd = _vectors(own, 'indi_kp_pos'), _vectors(own, 'indi_kd_pos')
+        self.kp, self.kd = columns(own, 'indi_kp_pos', 3), columns(own, 'indi_kd_pos', 3)
 
     def reset(self) -> None:
         """The scalar ``reset``: settled hover, differencing from the next measurement."""
@@ -79,7 +67,7 @@ class BatchedIndiPositionLaw:
 
     def update(self, params: Params) -> None:
         """New gains from the next step; the filters keep their state."""
-        self._set_gains(_own(check_params(params), INDI_POSITION_PARAMETERS))
+        self._set_gains(law_parameters(check_params(params), INDI_POSITION_PARAMETERS))
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
@@ -140,7 +128,7 @@ class BatchedIndiAttitudeLaw:
 
     def __init__(self, params: Params) -> None:
         params = check_params(params)
-        own = _own(params, INDI_ATTITUDE_PARAMETERS)
+        own = law_parameters(params, INDI_ATTITUDE_PARAMETERS)
         self.cases = len(params)
         self.inertia = Inertia(params)
         self.dt = column(params, 'time_step')
@@ -152,14 +140,14 @@ class BatchedIndiAttitudeLaw:
         self._lam, self._mu = lam, column(params, 'torque_coefficient')
         self._lam_arm = lam * column(params, 'arm_length')
         self._w_max_sq = w_max * w_max
-        cutoff = _scalars(own, 'indi_filter_cutoff')
-        damping = _scalars(own, 'indi_filter_damping')
+        cutoff = column(own, 'indi_filter_cutoff')
+        damping = column(own, 'indi_filter_damping')
         self.rate_filter = BatchedLowPass(cutoff, damping, self.dt)
         self.torque_filter = BatchedLowPass(cutoff, damping, self.dt)
         self.reset()
 
     def _set_gains(self, own: list[Mapping[str, Any]]) -> None:
-        self.k_att, self.k_rate = _vectors(own, 'indi_k_att'), _vectors(own, 'indi_k_rate')
+        self.k_att, self.k_rate = columns(own, 'indi_k_att', 3), columns(own, 'indi_k_rate', 3)
 
     def reset(self) -> None:
         """The scalar ``reset``: settled filters, differencing from the next measurement."""
@@ -171,7 +159,7 @@ class BatchedIndiAttitudeLaw:
 
     def update(self, params: Params) -> None:
         """New gains from the next step; the filters keep their state."""
-        self._set_gains(_own(check_params(params), INDI_ATTITUDE_PARAMETERS))
+        self._set_gains(law_parameters(check_params(params), INDI_ATTITUDE_PARAMETERS))
 
     def _applied_torque(self, thrust: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``mixer_applied((thrust, *tau), ...)[0][1:]`` where the saturation is modelled,

@@ -7,11 +7,19 @@ from typing import Any, Mapping
 import numpy as np
 
 from quad_common.measurement import Measurement
-from quad_common.parameters import resolve
 from quad_common.samples import AttitudeCommand, AttitudeSetpoint, ControlInput, ReferenceSample
 from quad_control.laws.se3 import SE3_ATTITUDE_PARAMETERS, SE3_POSITION_PARAMETERS
 
-from .common import Inertia, Params, as_tuple, check_params, column, virtual_from_torques
+from .common import (
+    Inertia,
+    Params,
+    as_tuple,
+    check_params,
+    column,
+    columns,
+    law_parameters,
+    virtual_from_torques,
+)
 from .so3 import (
     angular_velocity_error,
     as_matrix,
@@ -23,15 +31,6 @@ from .so3 import (
 )
 
 Vec3 = tuple[np.ndarray, np.ndarray, np.ndarray]
-
-
-def _own(params: Params, specs: tuple) -> list[dict[str, Any]]:
-    """Each case's law parameters, validated and defaulted as the scalar law does."""
-    return [resolve(specs, {s.name: p[s.name] for s in specs if s.name in p}) for p in params]
-
-
-def _vectors(own: list[Mapping[str, Any]], name: str) -> np.ndarray:
-    return np.ascontiguousarray(np.array([[float(v) for v in o[name]] for o in own]).T)
 
 
 def _select(flag: np.ndarray, d: Vec3) -> np.ndarray | None:
@@ -50,7 +49,7 @@ class BatchedSE3PositionLaw:
 
     def __init__(self, params: Params) -> None:
         params = check_params(params)
-        own = _own(params, SE3_POSITION_PARAMETERS)
+        own = law_parameters(params, SE3_POSITION_PARAMETERS)
         self.cases = len(params)
         self.mass = column(params, 'mass')
         self.gravity = column(params, 'gravity')
@@ -65,12 +64,12 @@ class BatchedSE3PositionLaw:
         self._integral = np.zeros((3, self.cases))
 
     def _set_gains(self, own: list[Mapping[str, Any]]) -> None:
-        self.neg_kx = -_vectors(own, 'se3_kx')
-        self.kv, self.ki = _vectors(own, 'se3_kv'), _vectors(own, 'se3_ki')
+        self.neg_kx = -columns(own, 'se3_kx', 3)
+        self.kv, self.ki = columns(own, 'se3_kv', 3), columns(own, 'se3_ki', 3)
 
     def update(self, params: Params) -> None:
         """New gains from the next step; the integral is kept."""
-        self._set_gains(_own(check_params(params), SE3_POSITION_PARAMETERS))
+        self._set_gains(law_parameters(check_params(params), SE3_POSITION_PARAMETERS))
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
@@ -129,18 +128,18 @@ class BatchedSE3AttitudeLaw:
 
     def __init__(self, params: Params) -> None:
         params = check_params(params)
-        own = _own(params, SE3_ATTITUDE_PARAMETERS)
+        own = law_parameters(params, SE3_ATTITUDE_PARAMETERS)
         self.cases = len(params)
         self.inertia = Inertia(params)
         self._set_gains(own)
         self.use_disturbance = np.array([bool(o['se3_attitude_use_disturbance']) for o in own])
 
     def _set_gains(self, own: list[Mapping[str, Any]]) -> None:
-        self.neg_kr, self.kw = -_vectors(own, 'se3_kr'), _vectors(own, 'se3_kw')
+        self.neg_kr, self.kw = -columns(own, 'se3_kr', 3), columns(own, 'se3_kw', 3)
 
     def update(self, params: Params) -> None:
         """New gains from the next step."""
-        self._set_gains(_own(check_params(params), SE3_ATTITUDE_PARAMETERS))
+        self._set_gains(law_parameters(check_params(params), SE3_ATTITUDE_PARAMETERS))
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:

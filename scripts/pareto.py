@@ -535,6 +535,7 @@ def figure(pts, path: Path = FIGURE) -> Path:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
     conds = [c for c in CONDITIONS if c in set(pts.condition)]
     fig, axes = plt.subplots(1, len(conds), figsize=(4.2 * len(conds), 4.0), squeeze=False)
     colours = dict(zip(LAWS, ('tab:blue', 'tab:gray', 'tab:orange', 'tab:green', 'tab:red')))
@@ -553,6 +554,7 @@ def figure(pts, path: Path = FIGURE) -> Path:
                         color=colours[law], markeredgecolor='k')
         ax.set_xscale('log')
         ax.set_yscale('log')
+        ax.xaxis.set_minor_formatter(NullFormatter())   # decade labels only (no overlap)
         ax.set_title(CONDITION_LABELS.get(cond, cond), fontsize=9)
         ax.set_xlabel('effort / paper ESO-MPC (max of force, moment)')
         ax.grid(True, which='both', alpha=0.3)

@@ -688,6 +688,10 @@ pub = node.create_publisher(Float64MultiArray, '/quad/position_observer', publis
 def relay(msg):
     if not first <= round(msg.data[0] / 0.01) <= last:
         pub.publish(msg)
+# the sinks' subscriptions are volatile: relay nothing before one of them has matched
+while pub.get_subscription_count() == 0:
+    rclpy.spin_once(node, timeout_sec=0.05)
+print('relay ready', flush=True)
 # transient local, like the graph's sinks: the relay may match the controller late
 node.create_subscription(Float64MultiArray, '/quad/position_observer_hidden', relay,
                          publisher_qos())
@@ -699,8 +703,13 @@ def _start_position_controller_with_a_gap(children, tmp_path, out, domain_id, ga
     """The real position controller (the launcher runs --without it), its observer output
     remapped to a hidden topic that a relay republishes without the steps ``gap``."""
     wait_for(lambda: (out / 'parameters.yaml').exists(), 60, 'parameters.yaml')
+    relay_log = tmp_path / 'relay.log'
     children.start([sys.executable, '-c', RELAY, str(gap[0]), str(gap[1])], domain=domain_id,
-                   log=tmp_path / 'relay.log')
+                   log=relay_log)
+    # Under load the relay (not a node the run waits for) could otherwise match the sink
+    # after the 2 s run ended, leaving the topic empty instead of gapped (seen once in CI).
+    wait_for(lambda: 'relay ready' in relay_log.read_text(errors='replace'), 60,
+             'the relay to match a sink')
     children.start([sys.executable, '-m', graph.POSITION_CONTROLLER.module, '--ros-args', '-r',
                     '__ns:=/quad', '-r', '/quad/position_observer:=/quad/position_observer_hidden',
                     '--params-file', str(out / 'parameters.yaml')], domain=domain_id,

@@ -20,10 +20,9 @@ from typing import Any, Sequence
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH = ROOT / 'ros2_ws' / 'launch.py'
 DOMAIN_BASE = int(os.environ.get('QUAD_TEST_DOMAIN_BASE', '10'))
-#: default domains of launches in these tests: base + 45 .. base + 49 (conftest leaves them
-#: free: domain_id uses base .. base + 29 and, for a second graph, base + 30 .. base + 59 is
-#: used only by tests that run one at a time like these)
-DOMAIN_RANGE = (DOMAIN_BASE + 45, DOMAIN_BASE + 49)
+#: default domains of launches in these tests: base + 40 .. base + 44 (the root conftest.py
+#: leaves them to tests that run one at a time like these)
+DOMAIN_RANGE = (DOMAIN_BASE + 40, DOMAIN_BASE + 44)
 
 
 def env(domain: int | None = None, **extra: str) -> dict[str, str]:

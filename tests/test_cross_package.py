@@ -71,8 +71,8 @@ def test_feedback_linearisation_gives_v_plus_gyro(params):
     assert gyro_seen > 1e-2   # the gyroscopic term was really exercised (rad/s^2)
 
 
-#: ROS domains QUAD_TEST_DOMAIN_BASE + 40 .. + 44 (see the root conftest.py)
-_BASE = int(os.environ.get('QUAD_TEST_DOMAIN_BASE', '10')) + 40
+#: ROS domains QUAD_TEST_DOMAIN_BASE + 35 .. + 39 (see the root conftest.py)
+_BASE = int(os.environ.get('QUAD_TEST_DOMAIN_BASE', '10')) + 35
 _DOMAINS = itertools.count()
 
 

@@ -655,6 +655,45 @@ def test_interrupted_launch_exits_130_stops_everything_and_leaves_a_readable_bag
     assert any(steps for *_, steps in runs), runs
 
 
+def _catches(pid: int, sig: signal.Signals) -> bool:
+    """Whether process ``pid`` has a handler for ``sig`` (the SigCgt mask of /proc/PID/status)."""
+    try:
+        status = Path(f'/proc/{pid}/status').read_text()
+    except OSError:
+        return False
+    mask = next(ln.split()[1] for ln in status.splitlines() if ln.startswith('SigCgt:'))
+    return bool(int(mask, 16) >> (int(sig) - 1) & 1)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, signal.SIGHUP],
+                         ids=lambda s: s.name)
+def test_an_interrupt_during_the_start_up_exits_130_in_one_line(tmp_path, domain_id, sig):
+    """A signal while the launcher still imports and resolves its parameters (a second or
+    more; several on a loaded machine, where a random-delay interrupt above once hit it and
+    got a KeyboardInterrupt traceback and exit -2).  The signal is sent as soon as the
+    entry point's handlers are in place (SigCgt), so it lands in the imports: exit 130, one
+    line, nothing written."""
+    out = tmp_path / 'run'
+    proc = subprocess.Popen([sys.executable, str(LAUNCH), '--quiet', '--duration', '2',
+                             '--out', str(out), '--domain-id', str(domain_id)],
+                            env=child_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 30
+        while not _catches(proc.pid, signal.SIGTERM) and proc.poll() is None:
+            assert time.monotonic() < deadline, 'the launcher never set its handlers'
+            time.sleep(0.002)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == launch.EXIT_INTERRUPTED, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and 'interrupted while starting up' in lines[0], err
+    assert not out.exists()
+
+
 # ============================================================================================
 # 6. Isolation
 # ============================================================================================

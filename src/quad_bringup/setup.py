@@ -31,7 +31,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'quad-run = quad_bringup.launch:main',
+            'quad-run = quad_bringup.entry:main',
             'quad-sweep = quad_bringup.sweep:main',
         ],
     },

@@ -82,17 +82,19 @@ def test_overlay_png(tmp_path):
 def test_animation_of_a_full_run_is_subsampled(tmp_path):
     """A 40 s run (4001 samples) gives a GIF of exactly ``max_frames`` frames at ``fps``: the
     frames are subsampled, not one per step (that bounds the work; no wall-clock limit is
-    asserted, since a shared machine's load would decide it, issue 23 item 7)."""
+    asserted, since a shared machine's load would decide it).  30 frames instead of the
+    default 120 test the same subsampling at a quarter of the drawing time."""
     rec = expected_record(4001)  # 40 s at 100 Hz
-    path = figures.animate(rec, tmp_path / 'flight.gif', params=SYNTH_PARAMS, max_frames=120,
+    path = figures.animate(rec, tmp_path / 'flight.gif', params=SYNTH_PARAMS, max_frames=30,
                            fps=15)
     with Image.open(path) as im:
-        assert im.format == 'GIF' and im.n_frames == 120, im.n_frames
+        assert im.format == 'GIF' and im.n_frames == 30, im.n_frames
         # GIF delays are whole centiseconds: 1000 / 15 ms is stored as 60 ms
         assert im.info.get('duration') == pytest.approx(1000 / 15, abs=10), im.info
-    short = figures.animate(expected_record(40), tmp_path / 'short.gif', params=SYNTH_PARAMS)
+    short = figures.animate(expected_record(12), tmp_path / 'short.gif', params=SYNTH_PARAMS,
+                            max_frames=30)
     with Image.open(short) as im:
-        assert im.n_frames == 40, im.n_frames   # fewer samples than max_frames: one each
+        assert im.n_frames == 12, im.n_frames   # fewer samples than max_frames: one each
 
 
 @pytest.mark.slow

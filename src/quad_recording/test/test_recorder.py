@@ -38,9 +38,9 @@ from quad_ros.node_main import make_executor, spin_until  # noqa: E402
 from quad_ros.qos import publisher_qos  # noqa: E402
 from quad_ros.ros_params import InvalidParametersExit  # noqa: E402
 
-#: ROS domains QUAD_TEST_DOMAIN_BASE + 30 .. + 39 (see the root conftest.py); each test's
+#: ROS domains QUAD_TEST_DOMAIN_BASE + 25 .. + 34 (see the root conftest.py); each test's
 #: graph is gone before the next starts, so cycling through the range is safe.
-_BASE = int(os.environ.get('QUAD_TEST_DOMAIN_BASE', '10')) + 30
+_BASE = int(os.environ.get('QUAD_TEST_DOMAIN_BASE', '10')) + 25
 _DOMAINS = itertools.count()
 
 

@@ -43,11 +43,14 @@ demo: setup
 	$(PY) ros2_ws/launch.py --scenario paper --seed $(SEED) --out $(DEMO_OUT)
 	$(VENV)/bin/quad-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
 
+# two workers (pytest-xdist), each test file on one of them (its module fixtures built once);
+# conftest.py gives each worker its own ROS domains
+TEST_WORKERS ?= 2
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 test-fast: setup
-	$(PY) -m pytest -q -m "not ros and not slow"
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not ros and not slow"
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -283,6 +283,15 @@ def _ordered(values: Iterable[str], order: Iterable[str]) -> list[str]:
     return known + sorted(v for v in values if v not in known)
 
 
+def _paired(scores, pooled: bool) -> dict[str, Any]:
+    """The paired comparison in ``scores`` (``win_scores``' rows): number of pairs, win rate
+    and its bootstrap interval; ``pooled`` over several W20, the resampling is stratified by
+    W20."""
+    s = scores.score.to_numpy(float)
+    return {'pairs': len(s), 'rate': win_rate(s),
+            'ci': bootstrap_ci(s, scores.w20.to_numpy(float) if pooled else None)}
+
+
 def _condition_stats(sub, ctrls: Sequence[str], w20s: Sequence[float]) -> dict:
     """Per (controller, W20): quantiles, stable counts, efforts and the paired win rate
     against the reference; per controller: the win rate pooled over W20 and effort ratios."""
@@ -309,10 +318,7 @@ def _condition_stats(sub, ctrls: Sequence[str], w20s: Sequence[float]) -> dict:
                     'control_effort': float(np.nanmedian(rows.control_effort.to_numpy(float)))
                     if rows.control_effort.notna().any() else math.nan}
             if scores is not None:
-                s = scores[scores.w20 == w].score.to_numpy()
-                cell['pairs'] = len(s)
-                cell['rate'] = win_rate(s)
-                cell['ci'] = bootstrap_ci(s)
+                cell.update(_paired(scores[scores.w20 == w], pooled=False))
             cells[(c, w)] = cell
         if scores is not None and len(scores):
             ratios = {}
@@ -325,9 +331,7 @@ def _condition_stats(sub, ctrls: Sequence[str], w20s: Sequence[float]) -> dict:
                 q = (m[f'{col}_o'] / m[f'{col}_r']).to_numpy(float)
                 q = q[np.isfinite(q)]
                 ratios[col] = float(np.median(q)) if len(q) else math.nan
-            pooled[c] = {'pairs': len(scores), 'rate': win_rate(scores.score.to_numpy()),
-                         'ci': bootstrap_ci(scores.score.to_numpy(), scores.w20.to_numpy()),
-                         **ratios}
+            pooled[c] = {**_paired(scores, pooled=True), **ratios}
     return {'cells': cells, 'pooled': pooled}
 
 
@@ -536,15 +540,8 @@ def _tuned_section(df, grid: StudyGrid) -> list[str]:
                 med = {c: quantile(stat_values(part[part.controller == c], RMSE), 0.5)
                        for c in tuned if len(part[part.controller == c])}
                 best = min(med, key=lambda c: med[c])
-                cells = []
-                for c in others:
-                    sc = win_scores(part, c, reference=TUNED_REFERENCE)
-                    if not len(sc):
-                        cells.append('-')
-                        continue
-                    lo, hi = bootstrap_ci(sc.score.to_numpy(float),
-                                          sc.w20.to_numpy(float) if w is None else None)
-                    cells.append(f'{win_rate(sc.score):.2f} [{lo:.2f}, {hi:.2f}]')
+                cells = [_rate(_paired(win_scores(part, c, reference=TUNED_REFERENCE),
+                                       pooled=w is None)) for c in others]
                 lines.append(f'| {grid.condition_label(s, a)} | '
                              f'{"all" if w is None else f"{w:g}"} | '
                              f'{grid.label(best)} {med[best]:.4f} | ' + ' | '.join(cells) + ' |')

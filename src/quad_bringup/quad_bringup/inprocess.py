@@ -21,10 +21,11 @@ from quad_common.records import RecordBuilder, RunRecord
 from quad_common.steps import Completeness, StepSequence, completeness, waited
 from quad_ros import codecs
 from quad_ros.lockstep import message_class
+from quad_ros.node_main import RunState
 from quad_ros.sinks import AcknowledgingSink, LateSubscriptions
 
 
-class Collector(AcknowledgingSink):
+class Collector(RunState, AcknowledgingSink):
     """Collects every step topic into a record; ``complete`` once all reach ``last_step``.
 
     An optional topic (``graph.optional_topics``, e.g. the observers' states, which a user's
@@ -110,7 +111,7 @@ class Collector(AcknowledgingSink):
         return self.builder.build(meta)
 
 
-class ClockMonitor(Node):
+class ClockMonitor(RunState, Node):
     """Follows ``/clock`` for progress: ``next`` is one past the newest step seen (steps
     beyond the run's last are ignored).
 

@@ -7,7 +7,7 @@ import os
 import re
 import time
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 from quad_common import graph, topics
 from quad_common.records import RunRecord
@@ -17,6 +17,9 @@ from quad_common.topics import NAMESPACE
 from . import scenario
 from .errors import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_NODE_DIED, EXIT_TIMEOUT, LaunchError
 from .processes import INTERRUPTS, ProcessGroup, _environment, child_pythonpath
+
+if TYPE_CHECKING:   # quad_ros imports rclpy, which the no-ROS mode never loads
+    from quad_ros.node_main import RunnableNode
 
 
 # --- modes ------------------------------------------------------------------------------------
@@ -82,11 +85,11 @@ def _collector_record(collector: Any, failure: str | None) -> RunRecord:
     return rec
 
 
-def _refusals(nodes: Sequence[Any]) -> list[str]:
+def _refusals(nodes: Sequence[RunnableNode]) -> list[str]:
     """'name: reason' of every node that refused to start (failure code 2, as run_node's
     line): a lockstep node sets it before its first step only."""
     return [f'{n.get_name()}: {n.failure}' for n in nodes
-            if getattr(n, 'failure', None) and getattr(n, 'failure_code', None) == EXIT_BAD_INPUT]
+            if n.failure and n.failure_code == EXIT_BAD_INPUT]
 
 
 def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: str,
@@ -166,9 +169,7 @@ def run_in_process(params: dict, params_file: Path, bag: Path | None, storage: s
     finally:
         with INTERRUPTS.deferred():
             for n in nodes:
-                close = getattr(n, 'close', None)
-                if close is not None:
-                    close()
+                n.close()
             if executor is not None:
                 executor.shutdown()
             for n in nodes:

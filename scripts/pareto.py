@@ -53,7 +53,6 @@ import json
 import math
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -64,6 +63,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 import tune_baselines as tb  # noqa: E402  (the baselines' gain spaces, from their poles)
+
+from quad_bringup.flyer import Flight, Flyer  # noqa: E402
 
 TABLE = ROOT / 'results' / 'pareto.parquet'
 POINT_PRESETS = ROOT / 'results' / 'pareto_presets'
@@ -225,48 +226,19 @@ def case_params(condition: str, overrides: Mapping[str, Any], w20: float, seed: 
     return scenario.load([scenario.scenario_path('paper')], values)
 
 
-def _fly_scalar(params: Mapping[str, Any]) -> dict[str, Any]:
-    from quad_analysis.metrics import compute_metrics
-    from quad_bringup import loop, scenario
-    try:
-        rec = loop.run(params)
-    except Exception as exc:  # noqa: BLE001 - a gain set that breaks the loop is a failure
-        return {'failure': f'{type(exc).__name__}: {exc}'}
-    m = compute_metrics(rec, scenario.flat(params))
-    return {'failure': rec.meta['run']['failure'], **_summary(m)}
-
-
 def _summary(m: Mapping[str, Any]) -> dict[str, Any]:
     return {k: m.get(k) for k in ('rmse_3d_after_5s', 'max_error_wind', 'saturation_steps',
                                   'force_effort', 'moment_effort', 'max_rotor_speed')}
 
 
-def _fly_batch(chunk: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    from quad_batch import engine
-    out = []
-    for r in engine.run(list(chunk)):
-        out.append({'failure': r.failure or r.error, **_summary(r.metrics)})
-    return out
+def run_summary(params: Mapping[str, Any], flight: Flight) -> dict[str, Any]:  # noqa: ARG001
+    """A run as the search reads it (``Flyer``'s summary): its failure and six metrics."""
+    return {'failure': flight.failure, **_summary(flight.metrics)}
 
 
-class Flyer:
-    """Flies lists of cases on ``jobs`` processes, with the batched engine when it exists."""
-
-    def __init__(self, jobs: int, engine: str) -> None:
-        self.jobs, self.engine = jobs, engine
-        self.pool = ProcessPoolExecutor(max_workers=jobs)
-        self.runs = 0
-
-    def __call__(self, cases: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-        self.runs += len(cases)
-        if self.engine == 'scalar':
-            return list(self.pool.map(_fly_scalar, cases, chunksize=4))
-        n = max(1, math.ceil(len(cases) / self.jobs))
-        chunks = [cases[i:i + n] for i in range(0, len(cases), n)]
-        return [r for part in self.pool.map(_fly_batch, chunks) for r in part]
-
-    def close(self) -> None:
-        self.pool.shutdown()
+def make_flyer(jobs: int, engine: str) -> Flyer:
+    """Flies the cases on ``jobs`` processes (``quad_bringup.flyer``)."""
+    return Flyer(jobs, engine, run_summary)
 
 
 def finished(run: Mapping[str, Any]) -> bool:
@@ -453,7 +425,7 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
 
 def run(args: argparse.Namespace) -> int:
     command = ' '.join(['.venv/bin/python', 'scripts/pareto.py', *sys.argv[1:]])
-    fly = Flyer(args.jobs, args.engine)
+    fly = make_flyer(args.jobs, args.engine)
     base = _parse_set(args.set)
     start = time.perf_counter()
     try:

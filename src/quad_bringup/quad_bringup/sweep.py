@@ -342,17 +342,18 @@ CASE_BYTES = 1 << 20
 MAX_BATCH = 1024
 
 
-def batch_size_for(n_cases: int, workers: int, memory: int | None = None) -> int:
+def batch_size_for(n_cases: int, workers: int, memory: int | None = None, *,
+                   case_bytes: int = CASE_BYTES, batches_per_worker: int = 2) -> int:
     """A batch size for ``n_cases`` on ``workers``: at most a quarter of the free memory per
-    worker (``CASE_BYTES`` a case), at most ``MAX_BATCH``, and small enough that every worker
-    gets at least two batches."""
+    worker (``case_bytes`` a case), at most ``MAX_BATCH``, and small enough that every worker
+    gets at least ``batches_per_worker`` batches (two for the sweep: progress and resuming)."""
     if memory is None:
         try:
             memory = os.sysconf('SC_AVPHYS_PAGES') * os.sysconf('SC_PAGE_SIZE')
         except (ValueError, OSError, AttributeError):
             memory = 1 << 32
-    by_memory = max(1, memory // (4 * max(workers, 1) * CASE_BYTES))
-    spread = max(1, math.ceil(n_cases / (2 * max(workers, 1))))
+    by_memory = max(1, memory // (4 * max(workers, 1) * case_bytes))
+    spread = max(1, math.ceil(n_cases / (max(batches_per_worker, 1) * max(workers, 1))))
     return int(max(1, min(MAX_BATCH, by_memory, spread)))
 
 

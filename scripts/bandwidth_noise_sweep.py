@@ -27,10 +27,12 @@ import os
 import platform
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
+
+from quad_bringup.flyer import ENGINES, Flight, Flyer, nice
 
 ROOT = Path(__file__).resolve().parents[1]
 NOISES = ('none', 'mocap', 'vio', 'gps_ins')
@@ -49,32 +51,33 @@ def _files(noise: str) -> list[Path]:
     return files
 
 
-def one(job: tuple) -> dict:
-    """One run: (noise, position w0 or None for ESO off, attitude w0 or None, seed)."""
-    from quad_analysis.metrics import compute_metrics
-    from quad_bringup import loop, scenario
+def run_params(job: tuple) -> dict[str, Any]:
+    """A run's parameters: (noise, position w0 or None for ESO off, attitude w0 or None,
+    seed)."""
+    from quad_bringup import scenario
     noise, pos_w0, att_w0, seed = job
-    over = {'seed': seed}
+    over: dict[str, Any] = {'seed': seed}
     if pos_w0 is None:
         over['eso_enabled'] = False
     else:
         over.update(position_eso_bandwidth=pos_w0, attitude_eso_bandwidth=att_w0)
-    params = scenario.load(_files(noise), over)
-    start = time.perf_counter()
-    rec = loop.run(params)
-    row = {'noise': noise, 'eso': pos_w0 is not None, 'position_w0': pos_w0,
-           'attitude_w0': att_w0, 'seed': seed, 'failure': rec.meta['run']['failure']}
-    m = compute_metrics(rec, scenario.flat(params))
-    row.update({k: m[k] for k in (METRIC, 'max_error_wind', 'saturation_steps', 'max_tilt')})
-    row['wall_time'] = time.perf_counter() - start
-    return row
+    return scenario.load(_files(noise), over)
 
 
-def _nice() -> None:
-    try:
-        os.nice(10)
-    except OSError:
-        pass
+def run_summary(params: Mapping[str, Any], flight: Flight) -> dict[str, Any]:  # noqa: ARG001
+    """A run's failure, its metrics (``quad_analysis.metrics``; a failed run's over the
+    steps it flew) and its wall time."""
+    m = flight.metrics
+    return {'failure': flight.failure,
+            **{k: m.get(k) for k in (METRIC, 'max_error_wind', 'saturation_steps', 'max_tilt')},
+            'wall_time': flight.wall_time}
+
+
+def row(job: tuple, summary: Mapping[str, Any]) -> dict[str, Any]:
+    """One JSON row: the job's coordinates, then its summary."""
+    noise, pos_w0, att_w0, seed = job
+    return {'noise': noise, 'eso': pos_w0 is not None, 'position_w0': pos_w0,
+            'attitude_w0': att_w0, 'seed': seed, **summary}
 
 
 def cmd_run(args) -> None:
@@ -82,8 +85,8 @@ def cmd_run(args) -> None:
             for s in SEEDS]
     jobs += [(n, None, None, s) for n in NOISES for s in SEEDS]
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs, initializer=_nice) as pool:
-        rows = list(pool.map(one, jobs, chunksize=8))
+    with Flyer(args.jobs, args.engine, run_summary, initializer=nice, chunksize=8) as fly:
+        rows = [row(j, r) for j, r in zip(jobs, fly([run_params(j) for j in jobs]))]
     wall = time.perf_counter() - start
     doc = {'command': ' '.join([Path(sys.executable).name, *sys.argv]),
            'jobs': args.jobs, 'runs': len(rows), 'wall_time': wall,
@@ -267,6 +270,9 @@ def main() -> None:
     r = sub.add_parser('run', help='fly the grid and write the JSON rows')
     r.add_argument('--jobs', type=int, default=2)
     r.add_argument('--out', type=Path, default=ROOT / 'results' / 'bandwidth_noise.json')
+    r.add_argument('--engine', choices=ENGINES, default='batch',
+                   help="'batch': the runs B at once (quad_batch); 'scalar': one by one "
+                        'through the no-ROS loop; the same numbers')
     p = sub.add_parser('report', help='write the report and the figure from the JSON rows')
     p.add_argument('--data', type=Path, default=ROOT / 'results' / 'bandwidth_noise.json')
     p.add_argument('--out', type=Path, default=ROOT / 'docs' / 'bandwidth_noise.md')

@@ -6,20 +6,21 @@ Position observer w0 in {5, 10, 15, 20, 30, 40, 50} rad/s x attitude observer w0
 For each pair: failures (plant crash/divergence), mean RMSE 3-D over [5, 40] s, mean and max of
 the max error inside the wind window. Writes docs/bandwidth_sweep.md.
 
-    .venv/bin/python scripts/bandwidth_sweep.py [--jobs 2] [--out docs/bandwidth_sweep.md]
+    .venv/bin/python scripts/bandwidth_sweep.py [--jobs 2] [--out docs/bandwidth_sweep.md] \
+        [--engine batch|scalar]
 """
 from __future__ import annotations
 
 import argparse
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
 
-from quad_analysis.metrics import compute_metrics
-from quad_bringup import loop, scenario
+from quad_bringup import scenario
+from quad_bringup.flyer import ENGINES, Flight, Flyer
 
 POSITION_W0 = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 50.0)
 ATTITUDE_W0 = (20.0, 30.0, 40.0, 50.0)
@@ -28,33 +29,38 @@ DEFAULT = (20.0, 40.0)
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def metrics(params, rec) -> dict:
-    """SPEC section 9 metrics of one run (the project's metrics code)."""
-    return dict(compute_metrics(rec, scenario.flat(params)))
-
-
-def one(job):
+def run_params(job: tuple) -> dict[str, Any]:
+    """The paper scenario with the two observer bandwidths and the seed of ``job``."""
     pos_w0, att_w0, seed = job
-    params = scenario.load([scenario.scenario_path('paper')],
-                           {'position_eso_bandwidth': pos_w0, 'attitude_eso_bandwidth': att_w0,
-                            'seed': seed})
-    rec = loop.run(params)
-    failure = rec.meta['run']['failure']
-    out = {'failure': failure}
-    if failure is None:
-        out.update(metrics(params, rec))
-    return job, out
+    return scenario.load([scenario.scenario_path('paper')],
+                         {'position_eso_bandwidth': pos_w0, 'attitude_eso_bandwidth': att_w0,
+                          'seed': seed})
+
+
+#: The SPEC section 9 metrics the report reads (``quad_analysis.metrics``).
+METRICS = ('rmse_3d_after_5s', 'max_error_wind')
+
+
+def run_summary(params: Mapping[str, Any], flight: Flight) -> dict[str, Any]:  # noqa: ARG001
+    """A run's failure and, if it finished, its ``METRICS``."""
+    out: dict[str, Any] = {'failure': flight.failure}
+    if flight.failure is None:
+        out.update({k: flight.metrics[k] for k in METRICS})
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--jobs', type=int, default=2)
     ap.add_argument('--out', type=Path, default=ROOT / 'docs' / 'bandwidth_sweep.md')
+    ap.add_argument('--engine', choices=ENGINES, default='batch',
+                    help="'batch': the runs B at once (quad_batch); 'scalar': one by one "
+                         'through the no-ROS loop; the same numbers')
     args = ap.parse_args()
     jobs = [(p, a, s) for p in POSITION_W0 for a in ATTITUDE_W0 for s in SEEDS]
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        results = dict(pool.map(one, jobs, chunksize=4))
+    with Flyer(args.jobs, args.engine, run_summary) as fly:
+        results = dict(zip(jobs, fly([run_params(j) for j in jobs])))
     wall = time.perf_counter() - start
 
     rows = []

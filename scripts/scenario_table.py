@@ -16,13 +16,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
+
+from quad_bringup.flyer import ENGINES, Flight, Flyer, nice
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ('paper', 'paper_noisy', 'paper_drag', 'realistic')
@@ -30,19 +31,30 @@ SEEDS = tuple(range(1, 21))
 METRIC = 'rmse_3d_after_5s'
 
 
-def one(job: tuple) -> dict:
+def run_params(job: tuple) -> dict[str, Any]:
+    """A run's parameters: (variant, scenario file, ESO on, seed, extra overrides)."""
+    from quad_bringup import scenario
+    _, name, eso, seed, extra = job
+    return scenario.load([scenario.scenario_path(name)],
+                         {'seed': seed, 'eso_enabled': eso, **extra})
+
+
+def run_summary(params: Mapping[str, Any], flight: Flight) -> dict[str, Any]:
+    """A run's failure and numbers, from its record (``quad_analysis.metrics``; the true
+    disturbance inside the wind window needs the record)."""
     from quad_analysis.metrics import compute_metrics, true_disturbances
-    from quad_bringup import loop, scenario
-    variant, name, eso, seed, extra = job
-    params = scenario.load([scenario.scenario_path(name)],
-                           {'seed': seed, 'eso_enabled': eso, **extra})
-    rec = loop.run(params)
+    from quad_bringup import scenario
+    rec = flight.record
+    if rec is None:          # the case raised: no numbers
+        return {'failure': flight.failure, METRIC: None, 'max_error_wind': None,
+                **{k: None for k in ('rmse_x', 'rmse_y', 'rmse_z', 'saturation_steps', 'obs_x',
+                                     'obs_y', 'true_std_x', 'true_std_y')}}
     flat = scenario.flat(params)
     m = compute_metrics(rec, flat)
     keys, acc, _ = true_disturbances(rec, flat)
     window = (keys >= round(flat['wind_start'] * 1e6)) & (keys < round(flat['wind_end'] * 1e6))
     true_std = acc[window].std(axis=0) if window.any() else (math.nan,) * 3
-    return {'variant': variant, 'eso': eso, 'seed': seed, 'failure': rec.meta['run']['failure'],
+    return {'failure': flight.failure,
             METRIC: m[METRIC], 'max_error_wind': m['max_error_wind'],
             'rmse_x': m['rmse_axis']['x'], 'rmse_y': m['rmse_axis']['y'],
             'rmse_z': m['rmse_axis']['z'], 'saturation_steps': m['saturation_steps'],
@@ -50,11 +62,10 @@ def one(job: tuple) -> dict:
             'true_std_x': float(true_std[0]), 'true_std_y': float(true_std[1])}
 
 
-def _nice() -> None:
-    try:
-        os.nice(10)
-    except OSError:
-        pass
+def row(job: tuple, summary: Mapping[str, Any]) -> dict[str, Any]:
+    """A run's row: its variant, ESO switch and seed, then its summary."""
+    variant, _, eso, seed, _ = job
+    return {'variant': variant, 'eso': eso, 'seed': seed, **summary}
 
 
 def _cause(failure: str) -> str:
@@ -78,6 +89,9 @@ def main() -> None:
     ap.add_argument('--bandwidths-from', type=Path, default=None,
                     help='results of scripts/bandwidth_noise_sweep.py run: adds realistic '
                          'with the RMSE-optimal bandwidths of its vio preset')
+    ap.add_argument('--engine', choices=ENGINES, default='batch',
+                    help="'batch': the runs B at once (quad_batch); 'scalar': one by one "
+                         'through the no-ROS loop; the same numbers')
     args = ap.parse_args()
     if args.jobs < 1:
         ap.error('--jobs must be at least 1')
@@ -126,8 +140,8 @@ def main() -> None:
     jobs = [(v, s, eso, seed, extra) for v, s, extra in variants for eso in (True, False)
             for seed in SEEDS]
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.jobs, initializer=_nice) as pool:
-        rows = list(pool.map(one, jobs, chunksize=4))
+    with Flyer(args.jobs, args.engine, run_summary, record=True, initializer=nice) as fly:
+        rows = [row(j, r) for j, r in zip(jobs, fly([run_params(j) for j in jobs]))]
     wall = time.perf_counter() - start
 
     def group(variant, eso):

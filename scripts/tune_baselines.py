@@ -54,12 +54,13 @@ import json
 import math
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
+
+from quad_bringup.flyer import ENGINES, Flight, Flyer
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / 'results' / 'tuning'
@@ -198,33 +199,45 @@ def baseline(law: str) -> dict[str, Any]:
     return {'position_controller': law, 'attitude_controller': law, 'eso_enabled': False}
 
 
-def evaluate_run(job):
-    """One paper-scenario run: (job, summary).  ``law`` None = the ESO-MPC defaults."""
-    from quad_analysis.metrics import budget_efforts, compute_metrics
-    from quad_bringup import loop, scenario
+#: A run's summary with every number missing (a run that failed or raised).
+EMPTY = {'rmse': None, 'max_error_wind': None, 'saturation': None, 'max_tilt': None,
+         'max_rotor_speed': None, 'min_rotor_speed': None, **{k: None for k in EFFORTS}}
+
+
+def run_params(job) -> dict[str, Any]:
+    """The paper scenario's parameters of a tuning run ``(law, gain_set, w20, seed)``;
+    ``law`` None = the ESO-MPC defaults.  Raises if the parameters are refused."""
+    from quad_bringup import scenario
 
     law, gain_set, w20, seed = job
     overrides: dict[str, Any] = {'w20': w20, 'seed': seed}
     if law is not None:
         overrides.update(baseline(law), **{k: list(v) for k, v in gain_set})
-    empty = {'rmse': None, 'max_error_wind': None, 'saturation': None, 'max_tilt': None,
-             'max_rotor_speed': None, 'min_rotor_speed': None,
-             **{k: None for k in EFFORTS}}
-    try:
-        params = scenario.load([scenario.scenario_path('paper')], overrides)
-        rec = loop.run(params)
-    except Exception as exc:  # noqa: BLE001 - a gain set that breaks the loop is a failure
-        return job, {**empty, 'failure': f'{type(exc).__name__}: {exc}'}
-    failure = rec.meta['run']['failure']
-    if failure is not None:
-        return job, {**empty, 'failure': failure}
-    flat = scenario.flat(params)
-    m = compute_metrics(rec, flat)
-    return job, {'failure': None, 'rmse': m['rmse_3d_after_5s'],
-                 'max_error_wind': m['max_error_wind'], 'saturation': m['saturation_steps'],
-                 'max_tilt': m['max_tilt'], 'max_rotor_speed': m['max_rotor_speed'],
-                 'min_rotor_speed': m['min_rotor_speed'], **budget_efforts(rec, flat),
-                 **{f'{k}_1s': v for k, v in budget_efforts(rec, flat, until=1.0).items()}}
+    return scenario.load([scenario.scenario_path('paper')], overrides)
+
+
+def run_summary(params: Mapping[str, Any], flight: Flight) -> dict[str, Any]:
+    """A tuning run's summary (the ``Flyer``'s, in the worker): the metrics the search
+    and the report read, and the budget efforts over the whole run and its first second
+    (from the record)."""
+    from quad_analysis.metrics import budget_efforts
+    from quad_bringup import scenario
+
+    if flight.failure is not None:
+        return {**EMPTY, 'failure': flight.failure}
+    m, flat = flight.metrics, scenario.flat(params)
+    assert flight.record is not None
+    return {'failure': None, 'rmse': m['rmse_3d_after_5s'],
+            'max_error_wind': m['max_error_wind'], 'saturation': m['saturation_steps'],
+            'max_tilt': m['max_tilt'], 'max_rotor_speed': m['max_rotor_speed'],
+            'min_rotor_speed': m['min_rotor_speed'], **{k: m[k] for k in EFFORTS},
+            **{f'{k}_1s': v
+               for k, v in budget_efforts(flight.record, flat, until=1.0).items()}}
+
+
+def make_flyer(jobs: int, engine: str) -> Flyer:
+    """The tuning runs' flyer: ``jobs`` processes, records kept for ``run_summary``."""
+    return Flyer(jobs, engine, run_summary, record=True, chunksize=3)
 
 
 def usable(r) -> bool:
@@ -260,10 +273,11 @@ def cost(runs, budgets=None) -> float:
 
 
 class Evaluator:
-    """Evaluates gain sets on the tuning cases, in parallel, with a cache."""
+    """Evaluates gain sets on the tuning cases with a cache; each call flies every new run
+    at once (``fly``: a ``Flyer``, batched when the list is long enough, e.g. the grid)."""
 
-    def __init__(self, pool: ProcessPoolExecutor, law: str | None) -> None:
-        self.pool, self.law = pool, law
+    def __init__(self, fly: Flyer, law: str | None) -> None:
+        self.fly, self.law = fly, law
         self.cache: dict = {}
         self.runs = 0
 
@@ -276,7 +290,15 @@ class Evaluator:
         keys = [(law, self.key(g)) for g in gain_sets]
         new = [k for k in dict.fromkeys(keys) if k not in self.cache]
         todo = [(lw, k, w20, seed) for lw, k in new for w20, seed in TUNING_CASES]
-        results = dict(self.pool.map(evaluate_run, todo, chunksize=3))
+        results: dict = {}
+        params, flown = [], []
+        for job in todo:
+            try:
+                params.append(run_params(job))
+                flown.append(job)
+            except Exception as exc:  # noqa: BLE001 - a refused gain set is a failure
+                results[job] = {**EMPTY, 'failure': f'{type(exc).__name__}: {exc}'}
+        results.update(zip(flown, self.fly(params)))
         self.runs += len(todo)
         for lw, k in new:
             self.cache[(lw, k)] = [results[(lw, k, w20, seed)] for w20, seed in TUNING_CASES]
@@ -298,8 +320,9 @@ def current_gains(space: GainSpace) -> dict[str, list[float]]:
     return {k: [float(x) for x in flat[k]] for k in space.params}
 
 
-def tune(law: str, jobs: int, maxfev: int) -> dict[str, Any]:
-    """Run the search for one law; returns the JSON-able result."""
+def tune(law: str, jobs: int, maxfev: int, engine: str = 'batch') -> dict[str, Any]:
+    """Run the search for one law (``engine``: 'batch' or 'scalar', the same floats);
+    returns the JSON-able result."""
     space = SPACES[law]
     flat = paper_flat()
 
@@ -307,8 +330,8 @@ def tune(law: str, jobs: int, maxfev: int) -> dict[str, Any]:
         return space.gains(space.clip(poles), flat)
 
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        ev = Evaluator(pool, law)
+    with make_flyer(jobs, engine) as fly:
+        ev = Evaluator(fly, law)
         reference = ev.many([None], law=None)[0]
         budgets = [{k: r[k] for k in EFFORTS} for r in reference]
         grid = list(space.grid)
@@ -596,6 +619,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     r = sub.add_parser('run', help='tune one law; write its JSON and preset, then the report')
     r.add_argument('--law', required=True, help=f'one of {", ".join(SPACES)}')
     r.add_argument('--jobs', type=int, default=2, help='worker processes (at most 2 here)')
+    r.add_argument('--engine', choices=ENGINES, default='batch',
+                   help="'batch': the grid (and any evaluation of enough runs) B runs at once "
+                        "(quad_batch); 'scalar': every run through the no-ROS loop; the same "
+                        'numbers')
     r.add_argument('--maxfev', type=int, default=100,
                    help='Nelder-Mead evaluations per start (two starts)')
     sub.add_parser('report', help='rewrite docs/baseline_tuning.md and the presets from '
@@ -624,7 +651,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     command = ' '.join(['.venv/bin/python', 'scripts/tune_baselines.py',
                         *(argv if argv is not None else sys.argv[1:])])
-    result = tune(args.law, args.jobs, args.maxfev)
+    result = tune(args.law, args.jobs, args.maxfev, args.engine)
     result['command'] = command
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f'{args.law}.json').write_text(json.dumps(result, indent=1, sort_keys=True))

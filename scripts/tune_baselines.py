@@ -38,6 +38,12 @@ must not exceed the ESO-MPC's on the same run (``quad_analysis.metrics.budget_ef
 that fails or saturates a rotor makes the gain set infeasible (cost 20 m); one over budget costs
 10 m plus the relative excess, so that the simplex is pushed back.
 
+Engines (``--engine``): ``batch`` (the default) flies every list of runs long enough for a
+batch on each process (the grid: 600 runs, 300 a process) with the batched engine
+(``quad_batch``, through ``quad_bringup.flyer``), and the simplex's evaluations (3 runs
+each, sequential) one by one, where the scalar loop is faster; ``scalar`` flies every run
+through the no-ROS loop.  Both give the same floats, so the same gains.
+
 Outputs of ``run --law LAW``: ``results/tuning/LAW.json`` (every number of the report) and the
 params preset ``src/quad_bringup/config/presets/controller_LAW.yaml`` (the law selection, its
 tuned gains, and this command line in a comment); then ``docs/baseline_tuning.md`` is rewritten
@@ -579,7 +585,8 @@ def report(out: Path = DOC) -> Path:
             f'* **Chosen**: poles {pole_text} rad/s; mean RMSE {ch["cost"]:.4f} m at '
             f'{ch["budget_ratio"]:.2f}x the budget (largest ratio over the runs and the two '
             f'measures).{bind_text} {r["runs"]} runs, {r["wall_time"]:.0f} s wall on '
-            f'{r["jobs"]} processes.',
+            f'{r["jobs"]} processes'
+            + (f' (`--engine {r["engine"]}`)' if 'engine' in r else '') + '.',
             '',
             f'Preset `src/quad_bringup/config/presets/controller_{law}.yaml`:',
             '',
@@ -653,6 +660,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         *(argv if argv is not None else sys.argv[1:])])
     result = tune(args.law, args.jobs, args.maxfev, args.engine)
     result['command'] = command
+    result['engine'] = args.engine
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f'{args.law}.json').write_text(json.dumps(result, indent=1, sort_keys=True))
     preset = PRESETS / f'controller_{args.law}.yaml'

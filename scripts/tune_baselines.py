@@ -347,6 +347,7 @@ def tune(law: str, jobs: int, maxfev: int, engine: str = 'batch') -> dict[str, A
         ranked_free = sorted(((cost(r), g, r) for g, r in zip(grid, grid_runs)),
                              key=lambda t: (t[0], t[1]))
         best_cost, best_grid, _ = ranked[0]
+        grid_wall = time.perf_counter() - start
 
         import scipy.optimize
 
@@ -410,6 +411,7 @@ def tune(law: str, jobs: int, maxfev: int, engine: str = 'batch') -> dict[str, A
                       if all(usable(r) for r in free_runs) else None},
         'ladder': ladder,
         'runs': ev.runs, 'wall_time': wall, 'jobs': jobs,
+        'grid_wall_time': grid_wall,
     }
 
 
@@ -586,7 +588,9 @@ def report(out: Path = DOC) -> Path:
             f'{ch["budget_ratio"]:.2f}x the budget (largest ratio over the runs and the two '
             f'measures).{bind_text} {r["runs"]} runs, {r["wall_time"]:.0f} s wall on '
             f'{r["jobs"]} processes'
-            + (f' (`--engine {r["engine"]}`)' if 'engine' in r else '') + '.',
+            + (f' (`--engine {r["engine"]}`)' if 'engine' in r else '')
+            + (f', of which the reference and the grid {r["grid_wall_time"]:.0f} s'
+               if 'grid_wall_time' in r else '') + '.',
             '',
             f'Preset `src/quad_bringup/config/presets/controller_{law}.yaml`:',
             '',

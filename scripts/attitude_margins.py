@@ -60,7 +60,7 @@ def closed_loop(q: tuple[float, float], tau: float, w0: float, delay: int = 0,
         ad = np.array([[1.0, DT, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
         bd = np.array([0.5 * DT * DT, DT, 0.0])
     obs = LinearESO(w0, DT)
-    ae, gu, gy = obs.state_matrix, np.array(obs._gu), np.array(obs._gy)
+    ae, gu, gy = obs.state_matrix, np.array(obs.gu), np.array(obs.gy)
     n = 6 + 2 * delay
     i_angle, i_rate = (0, 1) if delay == 0 else (6 + 2 * (delay - 1), 7 + 2 * (delay - 1))
     kv = np.zeros(n)

@@ -140,6 +140,8 @@ class Flyer:
     def __call__(self, cases: Sequence[Params]) -> list[Any]:
         cases = list(cases)
         self.runs += len(cases)
+        if not cases:
+            return []
         if not self.batched(len(cases)):
             return list(self.pool.map(_scalar_task,
                                       [(self.summary, self.record, c) for c in cases],

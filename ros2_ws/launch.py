@@ -2,8 +2,9 @@
 """Start the quadrotor ESO-MPC graph (ros2 launch is not available): see --help.
 
 A thin wrapper around ``quad_bringup.entry`` (installed as ``quad-run``; it catches an
-interrupt during the start-up too) so that the workspace has its launch script: ``python ros2_ws/launch.py --scenario paper --seed 1 --out
-out/paper``.  Without the packages installed it uses the sources beside it.
+interrupt during the start-up too) so that the workspace has its launch script:
+``python ros2_ws/launch.py --scenario paper --seed 1 --out out/paper``.  Without the
+packages installed it uses the sources beside it.
 """
 import sys
 from pathlib import Path

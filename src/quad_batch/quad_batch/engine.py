@@ -30,6 +30,7 @@ from quad_control.reference_core import ReferenceCore
 from . import adapter
 from .measurement import measure
 from .metrics import StreamingMetrics
+from .mixed import MixedLaw
 from .observers import BatchAttitudeCore, BatchPositionCore
 from .plant import BatchPlant, PlantStructure, plant_configs
 from .sensors import batch_sensor
@@ -83,10 +84,26 @@ def group_key(params: Params) -> tuple:
     if wind['wind_model'].startswith('dryden'):
         wind_key += (window_steps(wind, n),)
     structure = PlantStructure.of(plant_configs([plant])[0])
-    return (n, plant['time_step'], structure, sensor_key, wind_key,
-            params['position_controller']['position_controller'],
-            params['attitude_controller']['attitude_controller'],
+    return (n, plant['time_step'], structure, sensor_key, wind_key, *_law_key(params),
             params['wind']['time_step'], params['reference']['time_step'])
+
+
+def _law_key(params: Params) -> tuple:
+    """The laws' part of ``group_key``: batched laws mix in one batch (``MixedLaw``: each
+    law steps its own columns), so they share one key; a law flown per case through the
+    adapter, or the MPC's scalar-only solver, keeps a batch of its own."""
+    pos_laws, att_laws = _laws()
+    pos = params['position_controller']
+    pos_name = pos['position_controller']
+    att_name = params['attitude_controller']['attitude_controller']
+    solver = pos.get('mpc_solver', 'closed_form')
+    return ('batched' if pos_name in pos_laws and solver == 'closed_form' else pos_name,
+            'batched' if att_name in att_laws and solver == 'closed_form' else att_name)
+
+
+def _law_names(params: Params) -> tuple[str, str]:
+    return (params['position_controller']['position_controller'],
+            params['attitude_controller']['attitude_controller'])
 
 
 def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[int]]:
@@ -96,6 +113,11 @@ def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[
         by.setdefault(group_key(p), []).append(i)
     out: list[list[int]] = []
     for idx in by.values():
+        # the cases of one law pair consecutive (first-seen order), so MixedLaw's blocks
+        laws: dict[tuple[str, str], int] = {}
+        for i in idx:
+            laws.setdefault(_law_names(cases[i]), len(laws))
+        idx = sorted(idx, key=lambda i: laws[_law_names(cases[i])])
         size = batch_size or len(idx)
         out.extend(idx[a:a + size] for a in range(0, len(idx), size))
     return out
@@ -159,6 +181,16 @@ def _reference(params: Sequence[Mapping[str, Any]]) -> Broadcast:
     return Broadcast(params, ReferenceCore, ignore=())
 
 
+def _law(names: Sequence[str], params: Sequence[Mapping[str, Any]], batched: Mapping[str, Any],
+         scalar: Any) -> Any:
+    """The batch's law: the batched class of its one law, else the per-case adapter; cases
+    of several (batched) laws: a ``MixedLaw`` (each law on its consecutive columns)."""
+    if len(set(names)) > 1:
+        return MixedLaw(names, params, lambda name, p: batched[name](p))
+    cls = batched.get(names[0])
+    return cls(params) if cls is not None else scalar(names[0], params)
+
+
 def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResult]:
     """Fly one batch (every case of one ``group_key``)."""
     n_cases = len(cases)
@@ -173,12 +205,10 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
     sensor = batch_sensor(plant_p) or adapter.ScalarSensor(plant_p)
     wind = batch_wind(wind_p, n) or adapter.ScalarWind(wind_p)
     refs = _reference(ref_p)
-    pos_laws, att_laws = _laws()
-    pos_name = pos_p[0]['position_controller']
-    att_name = att_p[0]['attitude_controller']
-    pos_cls, att_cls = pos_laws.get(pos_name), att_laws.get(att_name)
-    pos_law = pos_cls(pos_p) if pos_cls is not None else adapter.ScalarPositionLaw(pos_name, pos_p)
-    att_law = att_cls(att_p) if att_cls is not None else adapter.ScalarAttitudeLaw(att_name, att_p)
+    pos_law = _law([p['position_controller'] for p in pos_p], pos_p, _laws()[0],
+                   adapter.ScalarPositionLaw)
+    att_law = _law([p['attitude_controller'] for p in att_p], att_p, _laws()[1],
+                   adapter.ScalarAttitudeLaw)
     position = BatchPositionCore(pos_p, pos_law)
     attitude = BatchAttitudeCore(att_p, att_law)
     lead = _Lead(plant, sensor)

@@ -59,27 +59,77 @@ def rotation(qw: Array, qx: Array, qy: Array, qz: Array) -> tuple[Array, ...]:
             2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy))
 
 
+def rotation_matrix(qw: Array, qv: Array, out: Array | None = None) -> Array:
+    """``rotation`` as one (3, 3, B) array ``M[i, j]`` = R_ij, from ``qw`` (B,) and ``qv`` =
+    (qx, qy, qz) (3, B): the same nine expressions, three rows of the batch per numpy call
+    (each entry's operations and order unchanged)."""
+    n = qw.shape[0]
+    m = np.empty((3, 3, n)) if out is None else out
+    flat = m.reshape(9, n)
+    sq = qv * qv                                        # xx, yy, zz
+    cross = np.empty_like(qv)
+    np.multiply(qv[0], qv[1:3], out=cross[0:2])         # xy, xz
+    np.multiply(qv[1], qv[2], out=cross[2])             # yz
+    w = qw * qv                                         # wx, wy, wz
+    diag = sq[_DIAG_A] + sq[_DIAG_B]                    # yy + zz, xx + zz, xx + yy
+    diag *= 2
+    np.subtract(1, diag, out=flat[0::4])                # r00, r11, r22
+    flat[_PLUS] = 2 * (cross + w[::-1])                 # r10, r02, r21: xy + wz, ...
+    flat[_MINUS] = 2 * (cross - w[::-1])                # r01, r20, r12: xy - wz, ...
+    return m
+
+
+_DIAG_A = np.array([1, 0, 0])
+_DIAG_B = np.array([2, 2, 1])
+_PLUS = np.array([3, 2, 7])
+_MINUS = np.array([1, 6, 5])
+#: rows (qx, qy, qz, qx, qy) and (p, q, r, p, q) of the state: cyclic shifts as views
+_QE = np.array([7, 8, 9, 7, 8])
+_WE = np.array([10, 11, 12, 10, 11])
+
+
+def _transpose_times(m: Array, v: Array) -> Array:
+    """R^T v over the batch: ``R[0] * vx + R[3] * vy + R[6] * vz``, ... as a (3, B) array."""
+    out = m[0] * v[0]
+    out += m[1] * v[1]
+    out += m[2] * v[2]
+    return out
+
+
+def _times(m: Array, v0: Array, v1: Array, v2: Array) -> Array:
+    """R v over the batch: ``R[0] * v0 + R[1] * v1 + R[2] * v2``, ... as a (3, B) array."""
+    out = m[:, 0] * v0
+    out += m[:, 1] * v1
+    out += m[:, 2] * v2
+    return out
+
+
 class _RotorSet:
-    """Per-rotor quantities that stay fixed over the RK4 stages that use one set of speeds:
-    thrusts, U, the gyroscopic coefficient and the parts of the wind effect that depend on
-    the speeds alone (``vd``, ``2 rho A vd``, ``mu w^2``, ``k_d w``)."""
+    """Per-rotor quantities that stay fixed over the RK4 stages that use one set of speeds,
+    each a (4, B) array: U, the gyroscopic coefficient and the parts of the wind effect that
+    depend on the speeds alone (``vd``, ``2 rho A vd``, ``mu w^2``; the rotor drag's
+    ``+-k_d w`` per force component)."""
 
-    __slots__ = ('u', 'gyro', 'vd', 'rv', 'mus', 'kw')
+    __slots__ = ('u', 'gyro', 'vd', 'rv', 'mus', 'kxy')
 
-    def __init__(self, plant: 'BatchPlant', w_sq: Sequence[Array], speeds: Sequence[Array],
+    def __init__(self, plant: 'BatchPlant', w_sq: Array, speeds: Array,
                  u: Sequence[Array], gyro: Array) -> None:
-        lam = plant.lam
         self.u = u
         self.gyro = gyro
-        vd, rv, mus = [], [], []
-        for s in w_sq:
-            ft = lam * s
-            d = np.sqrt(np.where(ft > 0.0, ft, 0.0) / plant.rho_area2)
-            vd.append(d)
-            rv.append(plant.rho_area2 * d)
-            mus.append(plant.mu * s)
-        self.vd, self.rv, self.mus = vd, rv, mus
-        self.kw = [plant.k_rotor_drag * w for w in speeds] if plant.structure.rotor_drag else []
+        self.kxy: Array | None = None
+        ft = plant.lam * w_sq
+        self.vd = np.sqrt(np.where(ft > 0.0, ft, 0.0) / plant.rho_area2)
+        self.rv = plant.rho_area2 * self.vd
+        self.mus = plant.mu * w_sq
+        if plant.structure.rotor_drag:
+            kw = plant.k_rotor_drag * speeds
+            kxy = np.empty((2,) + kw.shape)
+            kxy[0] = kw
+            kxy[1] = kw
+            # f2x = -k2 (l r - ax), f1y = -k1 (l r - ay): the negated products
+            np.negative(kw[1], out=kxy[0, 1])
+            np.negative(kw[0], out=kxy[1, 0])
+            self.kxy = kxy
 
 
 class BatchPlant:
@@ -127,6 +177,8 @@ class BatchPlant:
             self.decay_half = np.where(tau > 0.0, np.exp(-(0.5 * h) / tau), 0.0)
         self.state = np.empty((13, self.n))
         self.rotor_speeds = np.empty((4, self.n))
+        #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
+        self._rotation: Array | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -140,137 +192,148 @@ class BatchPlant:
         q = quaternion_wxyz_from_euler(*c.initial_euler)
         self.state[:, i] = (*c.initial_position, 0.0, 0.0, 0.0, *q, 0.0, 0.0, 0.0)
         self.rotor_speeds[:, i] = min(c.vehicle.hover_rotor_speed, c.max_rotor_speed)
+        self._rotation = None
 
     # --- outputs ------------------------------------------------------------------------
     def odometry(self, out: Array) -> Array:
         """The published state (``Plant.odometry_row``) into ``out`` (13, B)."""
         s = self.state
-        qw, qx, qy, qz = s[6], s[7], s[8], s[9]
-        R = rotation(qw, qx, qy, qz)
-        vx, vy, vz = s[3], s[4], s[5]
+        m = rotation_matrix(s[6], s[7:10])
+        self._rotation = m
         out[0:3] = s[0:3]
-        out[3], out[4], out[5], out[6] = qx, qy, qz, qw
-        out[7] = R[0] * vx + R[3] * vy + R[6] * vz
-        out[8] = R[1] * vx + R[4] * vy + R[7] * vz
-        out[9] = R[2] * vx + R[5] * vy + R[8] * vz
+        out[3:6] = s[7:10]
+        out[6] = s[6]
+        out[7:10] = _transpose_times(m, s[3:6])
         out[10:13] = s[10:13]
         return out
 
     # --- inputs -------------------------------------------------------------------------
-    def _forward(self, w_sq: Sequence[Array]) -> tuple[Array, Array, Array, Array]:
+    def _forward(self, w_sq: Array) -> tuple[Array, Array, Array, Array]:
         s1, s2, s3, s4 = w_sq
         return (self.lam * (s1 + s2 + s3 + s4), self.lam_arm * (s4 - s2),
                 self.lam_arm * (s3 - s1), self.mu * (-s1 + s2 - s3 + s4))
 
-    def _inverse(self, u: Sequence[Array]) -> tuple[list[Array], Array]:
-        """``mixer.inverse``: clamped w^2 and the saturation flags."""
+    def _inverse(self, u: Sequence[Array]) -> tuple[Array, Array]:
+        """``mixer.inverse``: clamped w^2 (4, B) and the saturation flags."""
         total = u[0] / self.lam
         roll = u[1] / self.lam_arm
         pitch = u[2] / self.lam_arm
         yaw = u[3] / self.mu
         odd = 0.5 * (total - yaw)
         even = 0.5 * (total + yaw)
-        raw = (0.5 * (odd - pitch), 0.5 * (even - roll), 0.5 * (odd + pitch),
-               0.5 * (even + roll))
-        w_max_sq = self.w_max_sq
-        out = []
-        saturated = np.zeros(self.n, dtype=bool)
-        for s in raw:
-            low = 0.0 > s
-            s = np.where(low, 0.0, s)
-            high = w_max_sq < s
-            out.append(np.where(high, w_max_sq, s))
-            saturated |= low | high
-        return out, saturated
+        raw = np.empty((4, self.n))
+        np.subtract(odd, pitch, out=raw[0])
+        np.subtract(even, roll, out=raw[1])
+        np.add(odd, pitch, out=raw[2])
+        np.add(even, roll, out=raw[3])
+        raw *= 0.5
+        low = 0.0 > raw
+        s = np.where(low, 0.0, raw)
+        high = self.w_max_sq < s
+        low |= high
+        return np.where(high, self.w_max_sq, s), np.asarray(low.any(axis=0))
 
-    def _gyro(self, w1: Array, w2: Array, w3: Array, w4: Array) -> Array:
+    def _gyro(self, w: Array) -> Array:
+        w1, w2, w3, w4 = w
         return np.where(self.gyro_on, self.rotor_inertia * (-w1 + w2 - w3 + w4), 0.0)
 
-    def _rotor_set(self, speeds: Sequence[Array]) -> _RotorSet:
+    def _rotor_set(self, speeds: Array) -> _RotorSet:
         """``Plant._rotor_inputs`` of actual speeds (motor dynamics)."""
-        w_sq = [w * w for w in speeds]
-        return _RotorSet(self, w_sq, speeds, self._forward(w_sq), self._gyro(*speeds))
+        w_sq = speeds * speeds
+        return _RotorSet(self, w_sq, speeds, self._forward(w_sq), self._gyro(speeds))
 
     # --- dynamics -----------------------------------------------------------------------
-    def _rhs(self, s: Array, wind: Array, rs: _RotorSet, out: Array
-             ) -> tuple[Array, Any, Any, Any, Any, Any, Any, Any]:
+    def _rhs(self, s: Array, wind: Array, rs: _RotorSet, out: Array,
+             m: Array | None = None) -> tuple[Array, Any, Any, Any, Any, Any, Any, Any]:
         """State derivative of ``s`` into ``out`` (13, B) and the aerodynamic terms
-        ``(fw, twx, twy, twz, fdx, fdy, fdz)`` (``quad_sim.plant._dynamics``)."""
+        ``(fw, twx, twy, twz, fdx, fdy, fdz)`` (``quad_sim.plant._dynamics``); ``m``: the
+        rotation of ``s`` if already made.  Vector quantities are (3, B) / (4, B) arrays, one
+        numpy call per expression for the three axes or four rotors, each element's
+        operations those of the scalar code in its order."""
         st = self.structure
-        vx, vy, vz = s[3], s[4], s[5]
-        qw, qx, qy, qz = s[6], s[7], s[8], s[9]
-        p, q, r = s[10], s[11], s[12]
-        R = rotation(qw, qx, qy, qz)
-        dvx, dvy, dvz = wind[0] - vx, wind[1] - vy, wind[2] - vz
-        ax = R[0] * dvx + R[3] * dvy + R[6] * dvz
-        ay = R[1] * dvx + R[4] * dvy + R[7] * dvz
-        az = R[2] * dvx + R[5] * dvy + R[8] * dvz
+        qw = s[6]
+        if m is None:
+            m = rotation_matrix(qw, s[7:10])
+        air = _transpose_times(m, wind - s[3:6])        # R^T (v_wind - v)
         arm = self.arm
+        ax, ay, az = air
+        a2 = air * air                                  # ax^2, ay^2, az^2
         if st.rotor_aero:
-            lp, lq, lr = arm * p, arm * q, arm * r
-            ax2, ay2 = ax * ax, ay * ay
-            vd, rv, mus, kd = rs.vd, rs.rv, rs.mus, self.k_wind
-            sqrt = np.sqrt
-            # rotor 1 (+x): a = (ax, ay - l r, az + l q)
-            ry = ay - lr
-            axial = az + lq + vd[0]
-            vhat_sq = axial * axial + ax2 + ry * ry
-            fw0 = rv[0] * (sqrt(vhat_sq) - vd[0])
-            mw0 = kd * vhat_sq - mus[0]
-            # rotor 2 (-y): a = (ax - l r, ay, az + l p)
-            rx = ax - lr
-            axial = az + lp + vd[1]
-            vhat_sq = axial * axial + rx * rx + ay2
-            fw1 = rv[1] * (sqrt(vhat_sq) - vd[1])
-            mw1 = kd * vhat_sq - mus[1]
-            # rotor 3 (-x): a = (ax, ay + l r, az - l q)
-            ry = ay + lr
-            axial = az - lq + vd[2]
-            vhat_sq = axial * axial + ax2 + ry * ry
-            fw2 = rv[2] * (sqrt(vhat_sq) - vd[2])
-            mw2 = kd * vhat_sq - mus[2]
-            # rotor 4 (+y): a = (ax + l r, ay, az - l p)
-            rx = ax + lr
-            axial = az - lp + vd[3]
-            vhat_sq = axial * axial + rx * rx + ay2
-            fw3 = rv[3] * (sqrt(vhat_sq) - vd[3])
-            mw3 = kd * vhat_sq - mus[3]
-            fw: Any = fw0 + fw1 + fw2 + fw3
-            twx: Any = arm * (fw3 - fw1)
-            twy: Any = arm * (fw2 - fw0)
-            twz: Any = -mw0 + mw1 - mw2 + mw3
+            lw = arm * s[10:13]                         # l p, l q, l r
+            lr = lw[2]
+            lqp = lw[1::-1]                             # l q, l p
+            axy = air[1::-1]                            # ay, ax
+            n = self.n
+            # lateral components: rotor 1 ay - l r, 2 ax - l r, 3 ay + l r, 4 ax + l r
+            lat = np.empty((4, n))
+            np.subtract(axy, lr, out=lat[0:2])
+            np.add(axy, lr, out=lat[2:4])
+            lat *= lat
+            # axial: az + l q + vd, az + l p + vd, az - l q + vd, az - l p + vd
+            axial = np.empty((4, n))
+            np.add(az, lqp, out=axial[0:2])
+            np.subtract(az, lqp, out=axial[2:4])
+            axial += rs.vd
+            # Vhat^2: rotors 1, 3: axial^2 + ax^2 + ry^2; rotors 2, 4: axial^2 + rx^2 + ay^2
+            vhat_sq = axial * axial
+            vhat_sq[0::2] += a2[0]
+            vhat_sq[1::2] += lat[1::2]
+            vhat_sq[0::2] += lat[0::2]
+            vhat_sq[1::2] += a2[1]
+            fwr = np.sqrt(vhat_sq)
+            fwr -= rs.vd
+            fwr *= rs.rv
+            mw = self.k_wind * vhat_sq
+            mw -= rs.mus
+            fw: Any = fwr[0] + fwr[1] + fwr[2] + fwr[3]
+            twxy = fwr[3:1:-1] - fwr[1::-1]             # fw4 - fw2, fw3 - fw1
+            twxy *= arm
+            twx: Any = twxy[0]
+            twy: Any = twxy[1]
+            twz: Any = -mw[0] + mw[1] - mw[2] + mw[3]
         else:
             fw = twx = twy = twz = 0.0
-        drag = self.drag
-        fdx, fdy, fdz = drag[0] * ax, drag[1] * ay, drag[2] * az
+        fd = self.drag * air                            # fdx, fdy, fdz
         if st.horizontal:
             if st.rotor_drag:
-                lr = arm * r
-                k1, k2, k3, k4 = rs.kw
-                f1x, f1y = k1 * ax, -k1 * (lr - ay)
-                f2x, f2y = -k2 * (lr - ax), k2 * ay
-                f3x, f3y = k3 * ax, k3 * (lr + ay)
-                f4x, f4y = k4 * (lr + ax), k4 * ay
-                fdx = fdx + (f1x + f2x + f3x + f4x)
-                fdy = fdy + (f1y + f2y + f3y + f4y)
-                twz = twz + arm * (f1y + f2x - f3y - f4x)
-            speed = np.sqrt(ax * ax + ay * ay + az * az)
-            c = self.parasitic
-            fdx = fdx + c[0] * speed * ax
-            fdy = fdy + c[1] * speed * ay
-            fdz = fdz + c[2] * speed * az
+                lr = arm * s[12]
+                xy = np.empty((2, 4, self.n))
+                x, y = xy
+                x[0::2] = ax
+                np.subtract(lr, ax, out=x[1])
+                np.add(lr, ax, out=x[3])
+                y[1::2] = ay
+                np.subtract(lr, ay, out=y[0])
+                np.add(lr, ay, out=y[2])
+                assert rs.kxy is not None
+                f = rs.kxy * xy                         # (f1x..f4x), (f1y..f4y)
+                h = f[:, 0] + f[:, 1]
+                h += f[:, 2]
+                h += f[:, 3]
+                fd[0:2] += h
+                twz = twz + arm * (f[1, 0] + f[0, 1] - f[1, 2] - f[0, 3])
+            speed = np.sqrt(a2[0] + a2[1] + a2[2])
+            fd += self.parasitic * speed * air
+        fdx, fdy, fdz = fd
         u = rs.u
         f_axial = u[0] + fw + fdz
-        mass = self.mass
+        np.divide(_times(m, fdx, fdy, f_axial), self.mass, out=out[3:6])
+        out[5] -= self.gravity
         out[0:3] = s[3:6]
-        np.divide(R[0] * fdx + R[1] * fdy + R[2] * f_axial, mass, out=out[3])
-        np.divide(R[3] * fdx + R[4] * fdy + R[5] * f_axial, mass, out=out[4])
-        np.subtract((R[6] * fdx + R[7] * fdy + R[8] * f_axial) / mass, self.gravity, out=out[5])
+        # q' = 1/2 q (x) [0, p, q, r]
+        qv, w = s[7:10], s[10:13]
+        prod = qv * w                                   # qx p, qy q, qz r
+        np.negative(prod[0], out=out[6])
+        out[6] -= prod[1]
+        out[6] -= prod[2]
+        out[6] *= 0.5
+        qe, we = s[_QE], s[_WE]
+        dq = qw * w
+        dq += qe[1:4] * we[2:5]                         # qy r, qz p, qx q
+        dq -= qe[2:5] * we[1:4]                         # qz q, qx r, qy p
+        np.multiply(0.5, dq, out=out[7:10])
+        p, q, r = w
         gyro = rs.gyro
-        np.multiply(0.5, -qx * p - qy * q - qz * r, out=out[6])
-        np.multiply(0.5, qw * p + qy * r - qz * q, out=out[7])
-        np.multiply(0.5, qw * q + qz * p - qx * r, out=out[8])
-        np.multiply(0.5, qw * r + qx * q - qy * p, out=out[9])
         np.divide(self.iy_iz * q * r + gyro * q + u[1] + twx, self.ix, out=out[10])
         np.divide(self.iz_ix * p * r - gyro * p + u[2] + twy, self.iy, out=out[11])
         np.divide(self.ix_iy * p * q + u[3] + twz, self.iz, out=out[12])
@@ -283,26 +346,25 @@ class BatchPlant:
         wrench[2] = fw + fdz
         wrench[3], wrench[4], wrench[5] = twx, twy, twz
 
-    def _motor_speeds(self, w_cmd: Sequence[Array]) -> tuple[list[Array], list[Array]]:
-        """``Plant._motor_speeds``: exact speeds at t + h/2 and t + h, clamped."""
+    def _motor_speeds(self, w_cmd: Array) -> tuple[Array, Array]:
+        """``Plant._motor_speeds``: exact speeds (4, B) at t + h/2 and t + h, clamped."""
         w0 = self.rotor_speeds
         if self.structure.slew_limit:   # per element through the scalar function (rare)
             h = self.h
-            half, full = [], []
+            half, full = np.empty_like(w0), np.empty_like(w0)
             for j in range(4):
                 a, b = w0[j].tolist(), w_cmd[j].tolist()
-                half.append(np.array([motor_response(x, y, 0.5 * h, c.motor_time_constant,
-                                                     c.motor_slew_limit)
-                                      for x, y, c in zip(a, b, self.configs)]))
-                full.append(np.array([motor_response(x, y, h, c.motor_time_constant,
-                                                     c.motor_slew_limit)
-                                      for x, y, c in zip(a, b, self.configs)]))
+                half[j] = [motor_response(x, y, 0.5 * h, c.motor_time_constant,
+                                          c.motor_slew_limit)
+                           for x, y, c in zip(a, b, self.configs)]
+                full[j] = [motor_response(x, y, h, c.motor_time_constant, c.motor_slew_limit)
+                           for x, y, c in zip(a, b, self.configs)]
         else:
-            half = [b + (w0[j] - b) * self.decay_half for j, b in enumerate(w_cmd)]
-            full = [b + (w0[j] - b) * self.decay_full for j, b in enumerate(w_cmd)]
+            half = w_cmd + (w0 - w_cmd) * self.decay_half
+            full = w_cmd + (w0 - w_cmd) * self.decay_full
         w_max = self.w_max
-        return ([np.minimum(np.maximum(w, 0.0), w_max) for w in half],
-                [np.minimum(np.maximum(w, 0.0), w_max) for w in full])
+        return (np.minimum(np.maximum(half, 0.0), w_max),
+                np.minimum(np.maximum(full, 0.0), w_max))
 
     def step(self, control: Sequence[Array], wind: Array, wrench: Array, rotors: Array,
              integrate: bool = True) -> None:
@@ -312,12 +374,14 @@ class BatchPlant:
         w_sq, saturated = self._inverse(control)
         rotors[4] = saturated
         s0 = self.state
-        k1 = np.empty_like(s0)
+        m0, self._rotation = self._rotation, None
+        k = np.empty((4,) + s0.shape)
+        k1 = k[0]
+        speeds = np.sqrt(w_sq)
         if self.structure.motor_dynamics:
-            speeds = [np.sqrt(x) for x in w_sq]   # the command
-            w0 = [self.rotor_speeds[j].copy() for j in range(4)]
+            w0 = self.rotor_speeds.copy()
             rs0 = self._rotor_set(w0)
-            aero = self._rhs(s0, wind, rs0, k1)
+            aero = self._rhs(s0, wind, rs0, k1, m0)
             rotors[0:4] = w0
             self._report(aero, wrench)
             if not integrate:
@@ -326,10 +390,9 @@ class BatchPlant:
             rsh, rs1 = self._rotor_set(w_half), self._rotor_set(w_full)
             self.rotor_speeds[:] = w_full
         else:
-            speeds = [np.sqrt(x) for x in w_sq]
             u = self._forward(w_sq)
-            rs0 = _RotorSet(self, w_sq, speeds, u, self._gyro(*speeds))
-            aero = self._rhs(s0, wind, rs0, k1)
+            rs0 = _RotorSet(self, w_sq, speeds, u, self._gyro(speeds))
+            aero = self._rhs(s0, wind, rs0, k1, m0)
             rotors[0:4] = speeds
             self._report(aero, wrench)
             if not integrate:
@@ -338,9 +401,15 @@ class BatchPlant:
             rsh = rs1 = rs0
         h = self.h
         half = 0.5 * h
-        k2 = self._rhs(s0 + half * k1, wind, rsh, np.empty_like(s0))[0]
-        k3 = self._rhs(s0 + half * k2, wind, rsh, np.empty_like(s0))[0]
-        k4 = self._rhs(s0 + h * k3, wind, rs1, np.empty_like(s0))[0]
+        stage = np.multiply(half, k1)
+        stage += s0
+        k2 = self._rhs(stage, wind, rsh, k[1])[0]
+        np.multiply(half, k2, out=stage)
+        stage += s0
+        k3 = self._rhs(stage, wind, rsh, k[2])[0]
+        np.multiply(h, k3, out=stage)
+        stage += s0
+        k4 = self._rhs(stage, wind, rs1, k[3])[0]
         k2 *= 2.0
         k3 *= 2.0
         k1 += k2

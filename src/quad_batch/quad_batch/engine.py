@@ -33,7 +33,7 @@ from .metrics import StreamingMetrics
 from .mixed import MixedLaw
 from .observers import BatchAttitudeCore, BatchPositionCore
 from .plant import BatchPlant, PlantStructure, plant_configs
-from .sensors import batch_sensor
+from .sensors import BATCHED_SENSORS, batch_sensor
 from .unique import Broadcast
 from .wind import batch_wind, window_steps
 
@@ -71,20 +71,33 @@ def _laws() -> tuple[dict[str, Any], dict[str, Any]]:
     return BATCHED_POSITION_LAWS, BATCHED_ATTITUDE_LAWS
 
 
-def group_key(params: Params) -> tuple:
-    """What must be equal across the cases of one batch."""
+def group_key(params: Params, mix: bool = False) -> tuple:
+    """What must be equal across the cases of one batch.
+
+    ``mix`` False: one law pair, sensor model (and latency) and plant structure per batch.
+    ``mix`` True: only what the batch's shared code needs equal; the batched laws, the
+    batched sensor models and the plant's drag terms may differ per case (``MixedLaw``,
+    ``sensors.BatchMixed``, ``BatchPlant``'s per-case drag masks: the same floats)."""
     plant = params['plant']
     n = step_count(plant['duration'], plant['time_step'])
     sensor = plant['sensor_model']
-    sensor_key: tuple = (sensor,)
-    if sensor == 'noisy':
-        sensor_key += (int(plant['sensor_latency_steps']), plant['sensor_latency_scope'])
+    structure = PlantStructure.of(plant_configs([plant])[0])
+    sensor_key: Any
+    if mix:
+        sensor_key = 'batched' if sensor in BATCHED_SENSORS else sensor
+        plant_key: Any = structure.batch_key()
+        law_key = _law_key(params)
+    else:
+        sensor_key = (sensor,)
+        if sensor == 'noisy':
+            sensor_key += (int(plant['sensor_latency_steps']), plant['sensor_latency_scope'])
+        plant_key = structure
+        law_key = _law_names(params)
     wind = params['wind']
     wind_key: tuple = (wind['wind_model'],)
     if wind['wind_model'].startswith('dryden'):
         wind_key += (window_steps(wind, n),)
-    structure = PlantStructure.of(plant_configs([plant])[0])
-    return (n, plant['time_step'], structure, sensor_key, wind_key, *_law_key(params),
+    return (n, plant['time_step'], plant_key, sensor_key, wind_key, *law_key,
             params['wind']['time_step'], params['reference']['time_step'])
 
 
@@ -106,11 +119,12 @@ def _law_names(params: Params) -> tuple[str, str]:
             params['attitude_controller']['attitude_controller'])
 
 
-def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[int]]:
+def groups(cases: Sequence[Params], batch_size: int | None = None, mix: bool = False
+           ) -> list[list[int]]:
     """Case indices grouped by ``group_key`` (first-seen order), split to ``batch_size``."""
     by: dict[tuple, list[int]] = {}
     for i, p in enumerate(cases):
-        by.setdefault(group_key(p), []).append(i)
+        by.setdefault(group_key(p, mix), []).append(i)
     out: list[list[int]] = []
     for idx in by.values():
         # the cases of one law pair consecutive (first-seen order), so MixedLaw's blocks
@@ -123,12 +137,14 @@ def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[
     return out
 
 
-def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None
-        ) -> list[CaseResult]:
+def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None,
+        mix: bool = False) -> list[CaseResult]:
     """Fly every case; results in the order of ``cases``.  A case the scalar loop would
-    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own."""
+    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own.
+    ``mix``: batches of different laws, sensors and drag terms (``group_key``), larger and
+    so cheaper per case-step; the same floats either way."""
     results: list[CaseResult | None] = [None] * len(cases)
-    for idx in groups(cases, batch_size):
+    for idx in groups(cases, batch_size, mix):
         try:
             batch = run_batch([cases[i] for i in idx], record=record)
         except Exception:  # noqa: BLE001 - find the cases that raise, fly the others

@@ -44,6 +44,13 @@ class PlantStructure:
                    config.rotor_drag_coefficient != 0.0, config.motor_dynamics,
                    config.motor_slew_limit > 0.0)
 
+    def batch_key(self) -> tuple[bool, bool, bool]:
+        """What must be equal across a batch: the drag terms (horizontal, rotor drag) may
+        differ per case (``BatchPlant`` evaluates them for the batch and keeps them per case
+        with ``np.where``, so a case without them gets exactly the scalar's skipped-term
+        floats)."""
+        return (self.rotor_aero, self.motor_dynamics, self.slew_limit)
+
 
 def _col(values: Sequence[float]) -> Array:
     return np.array([float(v) for v in values], dtype=float)
@@ -136,14 +143,24 @@ class BatchPlant:
     """B plants stepped together; ``step`` applies (B,) controls and winds over one dt."""
 
     def __init__(self, configs: Sequence[PlantConfig]) -> None:
-        structures = {PlantStructure.of(c) for c in configs}
+        each = [PlantStructure.of(c) for c in configs]
+        structures = {x.batch_key() for x in each}
         if len(structures) != 1:
-            raise ValueError('a batch needs one plant structure, got '
-                             f'{sorted(map(str, structures))}')
+            raise ValueError('a batch needs one plant structure (rotor aerodynamics, motor '
+                             f'dynamics, slew limit), got {sorted(map(str, structures))}')
         steps = {c.time_step for c in configs}
         if len(steps) != 1:
             raise ValueError('a batch needs one time step')
-        self.structure = structures.pop()
+        #: per case: the drag terms the scalar plant evaluates (rotor drag only with them)
+        self.horizontal_on = np.array([x.horizontal for x in each])
+        self.rotor_drag_on = np.array([x.horizontal and x.rotor_drag for x in each])
+        first = each[0]
+        #: the batch's structure: a drag term is on if any case has it
+        self.structure = PlantStructure(first.rotor_aero, bool(self.horizontal_on.any()),
+                                        bool(self.rotor_drag_on.any()), first.motor_dynamics,
+                                        first.slew_limit)
+        self.horizontal_all = bool(self.horizontal_on.all())
+        self.rotor_drag_all = bool(self.rotor_drag_on.all())
         self.configs = list(configs)
         self.n = len(configs)
         self.h = steps.pop()
@@ -295,6 +312,9 @@ class BatchPlant:
             fw = twx = twy = twz = 0.0
         fd = self.drag * air                            # fdx, fdy, fdz
         if st.horizontal:
+            plain = fd
+            if not self.rotor_drag_all or not self.horizontal_all:
+                fd = fd.copy()
             if st.rotor_drag:
                 lr = arm * s[12]
                 xy = np.empty((2, 4, self.n))
@@ -311,9 +331,16 @@ class BatchPlant:
                 h += f[:, 2]
                 h += f[:, 3]
                 fd[0:2] += h
-                twz = twz + arm * (f[1, 0] + f[0, 1] - f[1, 2] - f[0, 3])
+                with_drag = twz + arm * (f[1, 0] + f[0, 1] - f[1, 2] - f[0, 3])
+                if self.rotor_drag_all:
+                    twz = with_drag
+                else:     # a case without rotor drag keeps the floats that skip it
+                    twz = np.where(self.rotor_drag_on, with_drag, twz)
+                    fd = np.where(self.rotor_drag_on, fd, plain)
             speed = np.sqrt(a2[0] + a2[1] + a2[2])
             fd += self.parasitic * speed * air
+            if not self.horizontal_all:
+                fd = np.where(self.horizontal_on, fd, plain)
         fdx, fdy, fdz = fd
         u = rs.u
         f_axial = u[0] + fw + fdz

@@ -129,11 +129,46 @@ def _translation_from(late: Array, now: Array) -> Array:
     return out
 
 
+class BatchMixed:
+    """Cases of different sensor models (or noisy latencies) in one batch: each model on
+    its own columns (gathered, its output scattered into a copy of the truth), so a case's
+    estimate and its random stream are those of a batch of its model alone."""
+
+    def __init__(self, params: Sequence[Mapping[str, Any]]) -> None:
+        by: dict[tuple, list[int]] = {}
+        for i, p in enumerate(params):
+            by.setdefault(_sensor_key(p), []).append(i)
+        self.blocks = [(np.array(idx, dtype=np.intp),
+                        BatchNoisy([params[i] for i in idx]))
+                       for key, idx in by.items() if key[0] == 'noisy']
+
+    def measure(self, k: int, truth: Array) -> Array:
+        out = truth.copy()
+        for idx, sensor in self.blocks:
+            out[:, idx] = sensor.measure(k, truth[:, idx])
+        return out
+
+
+def _sensor_key(params: Mapping[str, Any]) -> tuple:
+    """What one batched sensor model needs equal: the model, a noisy one's latency."""
+    name = params['sensor_model']
+    if name == 'noisy':
+        return (name, int(params['sensor_latency_steps']), params['sensor_latency_scope'])
+    return (name,)
+
+
+#: The sensor models with a batched class (they mix in one batch, ``BatchMixed``).
+BATCHED_SENSORS = ('identity', 'noisy')
+
+
 def batch_sensor(params: Sequence[Mapping[str, Any]]) -> Any:
-    """The batched sensor model of the cases (one ``sensor_model`` for the batch)."""
-    name = params[0]['sensor_model']
+    """The batched sensor model of the cases (None: a model without a batched class)."""
+    keys = {_sensor_key(p) for p in params}
+    if any(k[0] not in BATCHED_SENSORS for k in keys):
+        return None
+    if len(keys) > 1:
+        return BatchMixed(params)
+    name = keys.pop()[0]
     if name == 'identity':
         return BatchIdentity(params)
-    if name == 'noisy':
-        return BatchNoisy(params)
-    return None
+    return BatchNoisy(params)

@@ -11,7 +11,7 @@ parquet table; the default study (``make study``)::
 * Engines: ``--engine batch`` (the default) flies the cases with ``quad_batch.engine``, B
   cases at once (the same floats as ``loop.run``, tests/test_batch_engine.py), one Dask task
   per batch of ``--batch-size`` cases (default ``batch_size_for``: from the free memory and
-  the workers, at most 1024) of one condition, its controllers mixed (an explicit
+  the workers, at most 1024), controllers, sensors and aerodynamics mixed (an explicit
   ``--batch-size``: of one controller and condition); ``--engine scalar`` flies one
   case per task through ``loop.run``.  Progress is a line per finished batch.
 * The cases run on a ``dask.distributed`` ``LocalCluster`` (worker processes, one thread each;
@@ -309,7 +309,7 @@ def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str,
         flown.append(i)
         params.append(p)
     try:
-        results = engine.run(params) if params else []
+        results = engine.run(params, mix=True) if params else []
     except Exception:  # noqa: BLE001 - the engine's own failure: fly these cases one by one
         for i in flown:
             rows[i] = run_case(cases[i])
@@ -357,19 +357,19 @@ def batch_size_for(n_cases: int, workers: int, memory: int | None = None) -> int
     return int(max(1, min(MAX_BATCH, by_memory, spread)))
 
 
-def batches(cases: Sequence[Case], size: int, mix_controllers: bool = False
-            ) -> list[list[Case]]:
+def batches(cases: Sequence[Case], size: int, mix: bool = False) -> list[list[Case]]:
     """The cases in batches of at most ``size`` that the engine flies as one (same scenario,
     controller, conditions and overrides; W20 and seed vary), in first-seen order.
 
-    ``mix_controllers``: the controllers of one condition share batches (the engine flies
-    each law on its own columns of the batch, ``quad_batch.mixed``), so the batches are
-    as many times larger as there are controllers, and a case-step far cheaper."""
+    ``mix``: the controllers, sensors and aerodynamics share batches (the engine flies each
+    law on its own columns, each sensor model on its own and the drag terms per case:
+    ``quad_batch.engine.group_key``, the same floats), so the batches are as many times
+    larger, and a case-step far cheaper."""
     by: dict[tuple, list[Case]] = {}
     for c in cases:
-        key = (c.scenario, None if mix_controllers else c.controller, c.form, c.drag,
-               c.sensor, c.aero, c.overrides,
-               None if mix_controllers else c.preset_values)
+        key = ((c.scenario, c.form, c.drag, c.overrides) if mix else
+               (c.scenario, c.controller, c.form, c.drag, c.sensor, c.aero, c.overrides,
+                c.preset_values))
         by.setdefault(key, []).append(c)
     out = []
     for group in by.values():
@@ -447,9 +447,9 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
             if engine == 'batch':
                 n_workers = len(client.scheduler_info().get('workers', {})) or workers or 1
                 size = batch_size or batch_size_for(len(todo), n_workers)
-                # an explicit batch size keeps one controller per task; the automatic one
-                # mixes the controllers of a condition (larger batches, the same floats)
-                groups = batches(todo, size, mix_controllers=batch_size is None)
+                # an explicit batch size keeps one controller and condition per task; the
+                # automatic one mixes them (larger batches, the same floats)
+                groups = batches(todo, size, mix=batch_size is None)
                 summary['batches'] = len(groups)
                 summary['batch_size'] = size
                 futures = client.map(run_batch_cases, [[asdict(c) for c in g] for g in groups],
@@ -567,9 +567,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="'batch': B cases at once per Dask task (quad_batch, the default); "
                         "'scalar': one case per task through quad_bringup.loop.run")
     r.add_argument('--batch-size', type=int, default=None, metavar='B',
-                   help='cases per batch with --engine batch, of one controller (default: '
-                        'from the free memory and the number of workers, at most 1024, '
-                        'the controllers of a condition mixed)')
+                   help='cases per batch with --engine batch, of one controller and '
+                        'condition (default: from the free memory and the number of '
+                        'workers, at most 1024, controllers and conditions mixed)')
     p = sub.add_parser('report', help='write study.md and its figures from a sweep table')
     p.add_argument('--table', type=Path, default=Path('results/study.parquet'))
     p.add_argument('--out', type=Path, default=Path('docs'))

@@ -23,6 +23,7 @@ Scenario files live in this package's ``config/`` folder and are installed to
 """
 from __future__ import annotations
 
+import copy
 import difflib
 import math
 import os
@@ -332,13 +333,29 @@ def _section_node(key: str, path: str) -> str:
     return last
 
 
+#: ``_sections`` of files already read, by (path, text): a sweep loads the same scenario
+#: file for every case (parsing and checking it is most of a case's start-up).
+_SECTIONS_CACHE: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
+
+
 def _sections(path: Path) -> dict[str, dict[str, Any]]:
-    """The file's values per node ('/**' for every node), every name checked."""
+    """The file's values per node ('/**' for every node), every name checked (a copy of
+    the cached result when the file's text is unchanged)."""
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f'{path}: cannot read parameters: '
                             f'{getattr(exc, "strerror", None) or exc}') from None
+    key = (str(path), text)
+    if key not in _SECTIONS_CACHE:
+        if len(_SECTIONS_CACHE) > 64:
+            _SECTIONS_CACHE.clear()
+        _SECTIONS_CACHE[key] = _parse_sections(path, text)
+    return copy.deepcopy(_SECTIONS_CACHE[key])
+
+
+def _parse_sections(path: Path, text: str) -> dict[str, dict[str, Any]]:
+    """``_sections`` of ``text``, read from ``path``."""
     doc = load_yaml(text, str(path))
     if doc is None:
         return {}

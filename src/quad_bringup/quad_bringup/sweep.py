@@ -367,7 +367,7 @@ def batches(cases: Sequence[Case], size: int, mix: bool = False) -> list[list[Ca
     larger, and a case-step far cheaper."""
     by: dict[tuple, list[Case]] = {}
     for c in cases:
-        key = ((c.scenario, c.form, c.drag, c.overrides) if mix else
+        key = ((c.scenario, c.form, c.base_overrides) if mix else
                (c.scenario, c.controller, c.form, c.drag, c.sensor, c.aero, c.overrides,
                 c.preset_values))
         by.setdefault(key, []).append(c)

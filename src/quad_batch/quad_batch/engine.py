@@ -186,7 +186,7 @@ class _Lead:
     def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:
         truth = self.plant.odometry(np.empty((13, self.plant.n)))
         odom = self.sensor.measure(k, truth)
-        mt, bad_t = measure(truth)
+        mt, bad_t = measure(truth, self.plant.rotation_of_state())
         if odom is truth:
             return truth, odom, mt, mt, bad_t
         mo, bad_o = measure(odom)

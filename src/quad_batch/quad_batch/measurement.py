@@ -12,19 +12,23 @@ from quad_common.measurement import QUATERNION_NORM_TOLERANCE, Measurement
 Array = np.ndarray
 
 
-def measure(row: Array) -> tuple[Measurement, Array]:
+def measure(row: Array, rotation: Array | None = None) -> tuple[Measurement, Array]:
     """The batched measurement of ``row`` and the (B,) mask of rows the scalar ``measure``
-    raises ``MessageError`` for."""
+    raises ``MessageError`` for.  ``rotation``: the (3, 3, B) rotation of the row's
+    quaternion if already made (``plant.rotation_matrix``: the same expressions)."""
     x, y, z, qx, qy, qz, qw, vbx, vby, vbz, p, q, r = row
     bad = ~np.isfinite(row).all(axis=0)
     norm = np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     bad |= np.abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE
-    xx, yy, zz = qx * qx, qy * qy, qz * qz
-    xy, xz, yz = qx * qy, qx * qz, qy * qz
-    wx, wy, wz = qw * qx, qw * qy, qw * qz
-    r00, r01, r02 = 1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)
-    r10, r11, r12 = 2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)
-    r20, r21, r22 = 2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)
+    if rotation is not None:
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation.reshape(9, -1)
+    else:
+        xx, yy, zz = qx * qx, qy * qy, qz * qz
+        xy, xz, yz = qx * qy, qx * qz, qy * qz
+        wx, wy, wz = qw * qx, qw * qy, qw * qz
+        r00, r01, r02 = 1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)
+        r10, r11, r12 = 2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)
+        r20, r21, r22 = 2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)
     velocity = (r00 * vbx + r01 * vby + r02 * vbz,
                 r10 * vbx + r11 * vby + r12 * vbz,
                 r20 * vbx + r21 * vby + r22 * vbz)

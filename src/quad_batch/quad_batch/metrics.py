@@ -25,6 +25,13 @@ _US = 1e6
 #: theta, psi (6), U1..U4 (4), the true thrust axis R e3 (3).
 _E, _DE, _OBS, _U, _AX = 0, 3, 6, 12, 16
 N_SERIES = 19
+#: Steps whose series are made at once.
+BLOCK = 64
+#: Rows of a step's kept inputs: ground truth position and quaternion (7), reference
+#: position (3), attitude set-point angles (3), wind wrench (6), the observers' disturbance
+#: estimates (3 + 3), U1..U4 (4), rotor speeds and the saturation flag (5).
+_IN_TRUTH, _IN_REF, _IN_SP, _IN_F, _IN_PO, _IN_AO, _IN_U, _IN_ROT = 0, 7, 10, 13, 19, 22, 25, 29
+_N_IN = 34
 
 
 def _normalised(qx: Array, qy: Array, qz: Array, qw: Array) -> tuple[Array, ...]:
@@ -73,30 +80,61 @@ class StreamingMetrics:
         self.max_w = np.full(n, -np.inf)
         self.min_w = np.full(n, np.inf)
         self.saturated = np.zeros(n, dtype=np.int64)
+        #: the inputs of up to BLOCK steps not yet in the series, and whether each case
+        #: was flying at each of them
+        self.inputs = np.empty((BLOCK, _N_IN, n))
+        self.active = np.empty((BLOCK, n), dtype=bool)
+        self.block_start = 0
+        self.filled = 0
 
     def step(self, k: int, v: Mapping[str, Any], active: Array) -> None:
-        """Add step ``k`` from the step topics' rows (``engine`` names, (fields, B))."""
-        s = self.series[k]
-        truth, ref = v['ground_truth'], v['reference']
-        s[_E] = truth[0] - ref[0]
-        s[_E + 1] = truth[1] - ref[1]
-        s[_E + 2] = truth[2] - ref[2]
-        x, y, z, w = _normalised(truth[3], truth[4], truth[5], truth[6])
-        sp = v['attitude_setpoint']
+        """Add step ``k`` from the step topics' rows (``engine`` names, (fields, B)): its
+        inputs are kept and turned into the series ``BLOCK`` steps at a time (``_flush``:
+        the same element-wise operations on (steps, B) arrays, so fewer numpy calls)."""
+        j = k - self.block_start
+        if j == BLOCK:
+            self._flush()
+            j = 0
+        buf = self.inputs[j]
+        buf[_IN_TRUTH:_IN_TRUTH + 7] = v['ground_truth'][0:7]
+        buf[_IN_REF:_IN_REF + 3] = v['reference'][0:3]
+        buf[_IN_SP:_IN_SP + 3] = v['attitude_setpoint'][0:3]
+        buf[_IN_F:_IN_F + 6] = v['wind_wrench']
+        buf[_IN_PO:_IN_PO + 3] = v['position_observer'][2::3]
+        buf[_IN_AO:_IN_AO + 3] = v['attitude_observer'][2::3]
+        buf[_IN_U:_IN_U + 4] = v['control'][2:6]
+        buf[_IN_ROT:_IN_ROT + 5] = v['rotor_speeds']
+        self.active[j] = active
+        self.filled = j + 1
+
+    def _flush(self) -> None:
+        """The series and running extremes of the kept steps."""
+        n = self.filled
+        if n == 0:
+            return
+        k0 = self.block_start
+        s = self.series[k0:k0 + n]
+        inp = self.inputs[:n]
+        active = self.active[:n]
+        truth, ref = inp[:, _IN_TRUTH:_IN_TRUTH + 7], inp[:, _IN_REF:_IN_REF + 3]
+        s[:, _E:_E + 3] = truth[:, 0:3] - ref
+        x, y, z, w = _normalised(truth[:, 3], truth[:, 4], truth[:, 5], truth[:, 6])
+        sp = inp[:, _IN_SP:_IN_SP + 3]
         roll = np.arctan2(2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
         pitch = np.arcsin(np.clip(-2.0 * (x * z - w * y), -1.0, 1.0))
         yaw = np.arctan2(2.0 * (x * y + w * z), 1.0 - 2.0 * (y * y + z * z))
-        s[_DE] = _wrap(roll - sp[0])
-        s[_DE + 1] = _wrap(pitch - sp[1])
-        s[_DE + 2] = _wrap(yaw - sp[2])
+        s[:, _DE] = _wrap(roll - sp[:, 0])
+        s[:, _DE + 1] = _wrap(pitch - sp[:, 1])
+        s[:, _DE + 2] = _wrap(yaw - sp[:, 2])
         xx_yy = x * x + y * y
         tilt = np.arccos(np.clip(1.0 - 2.0 * xx_yy, -1.0, 1.0))
-        self.max_tilt = np.where(active, np.maximum(self.max_tilt, tilt), self.max_tilt)
+        self.max_tilt = np.maximum(self.max_tilt,
+                                   np.where(active, tilt, -np.inf).max(axis=0))
         # rotation (body to world) of the normalised quaternion, as the metrics build it
         r00, r01, r02 = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)
         r10, r11, r12 = 2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)
         r20, r21, r22 = 2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * xx_yy
-        f = v['wind_wrench']
+        f = inp[:, _IN_F:_IN_F + 6].transpose(1, 0, 2)
         m = self.mass
         # the order in which numpy's einsum('nij,nj->ni') sums the three products (numpy
         # 2.4 on x86-64: first + last, then the middle one); the test against
@@ -104,24 +142,26 @@ class StreamingMetrics:
         ax = (r00 * f[0] + r02 * f[2] + r01 * f[1]) / m
         ay = (r10 * f[0] + r12 * f[2] + r11 * f[1]) / m
         az = (r20 * f[0] + r22 * f[2] + r21 * f[1]) / m
-        po, ao = v['position_observer'], v['attitude_observer']
+        po, ao = inp[:, _IN_PO:_IN_PO + 3], inp[:, _IN_AO:_IN_AO + 3]
         inertia = self.inertia
-        s[_OBS] = po[8] - az
-        s[_OBS + 1] = po[2] - ax
-        s[_OBS + 2] = po[5] - ay
-        s[_OBS + 3] = ao[2] - f[3] / inertia[0]
-        s[_OBS + 4] = ao[5] - f[4] / inertia[1]
-        s[_OBS + 5] = ao[8] - f[5] / inertia[2]
-        s[_U:_U + 4] = v['control'][2:6]
-        s[_AX], s[_AX + 1], s[_AX + 2] = r02, r12, r22
-        rot = v['rotor_speeds']
-        self.saturated += (rot[4] > 0) & active
-        w = rot[0:4]
-        self.max_w = np.where(active, np.maximum(self.max_w, w.max(axis=0)), self.max_w)
-        self.min_w = np.where(active, np.minimum(self.min_w, w.min(axis=0)), self.min_w)
+        s[:, _OBS] = po[:, 2] - az
+        s[:, _OBS + 1] = po[:, 0] - ax
+        s[:, _OBS + 2] = po[:, 1] - ay
+        s[:, _OBS + 3:_OBS + 6] = ao - f[3:6].transpose(1, 0, 2) / inertia
+        s[:, _U:_U + 4] = inp[:, _IN_U:_IN_U + 4]
+        s[:, _AX], s[:, _AX + 1], s[:, _AX + 2] = r02, r12, r22
+        rot = inp[:, _IN_ROT:_IN_ROT + 5]
+        self.saturated += ((rot[:, 4] > 0) & active).sum(axis=0)
+        w4 = rot[:, 0:4]
+        on = active[:, None, :]
+        self.max_w = np.maximum(self.max_w, np.where(on, w4, -np.inf).max(axis=(0, 1)))
+        self.min_w = np.minimum(self.min_w, np.where(on, w4, np.inf).min(axis=(0, 1)))
+        self.block_start = k0 + n
+        self.filled = 0
 
     def finish(self, rows: Array, wall_time: float) -> list[dict[str, Any]]:
         """Per case, the flattened metrics of its first ``rows[i]`` steps (``{}`` if 0)."""
+        self._flush()
         out: list[dict[str, Any]] = []
         keys_all = self.keys
         after5 = round(5.0 * _US)

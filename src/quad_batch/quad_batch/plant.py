@@ -224,6 +224,11 @@ class BatchPlant:
         out[10:13] = s[10:13]
         return out
 
+    def rotation_of_state(self) -> Array | None:
+        """The (3, 3, B) rotation of the state's quaternion ``odometry`` made (None before
+        it, or once the state changed); read only."""
+        return self._rotation
+
     # --- inputs -------------------------------------------------------------------------
     def _forward(self, w_sq: Array) -> tuple[Array, Array, Array, Array]:
         s1, s2, s3, s4 = w_sq

@@ -1,10 +1,10 @@
 """Mixed batches (``engine.run(mix=True)``): cases of every batched law, both sensor models and
 both aerodynamics in one batch equal the scalar loop bit for bit.
 
-Tolerance: zero, bit for bit (the sign of zero included).  A batched law steps its own columns (``MixedLaw``), each sensor model its
-own (``sensors.BatchMixed``) and the plant keeps its drag terms per case with ``np.where``;
-none of this changes a case's floats.  Short runs (2 s, turbulence over [0.5, 1.5) s) keep
-the test to a few seconds.
+Tolerance: zero, bit for bit (the sign of zero included).  A batched law steps its own
+columns (``MixedLaw``), each sensor model its own (``sensors.BatchMixed``) and the plant
+keeps its drag terms per case with ``np.where``; none of this changes a case's floats.
+Short runs (2 s, turbulence over [0.5, 1.5) s) keep the test to a few seconds.
 """
 from __future__ import annotations
 

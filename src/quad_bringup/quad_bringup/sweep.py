@@ -630,11 +630,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return
         elapsed = time.perf_counter() - started
         left = elapsed / done * (total - done)
-        first = rows[0]
         ok = sum(r.get('status') == 'ok' for r in rows)
+
+        def values(name):     # a mixed batch holds several of each
+            return ','.join(dict.fromkeys(str(r.get(name)) for r in rows))
         print(f'[batch {done}/{total}] {elapsed:.0f} s, about {left:.0f} s left: {len(rows)} '
-              f'cases of {first["controller"]} sensor={first.get("sensor")} '
-              f'aero={first.get("aero")} form={first["form"]} drag={first["drag"]}: {ok} ok, '
+              f'cases of {values("controller")} sensor={values("sensor")} '
+              f'aero={values("aero")} form={values("form")} drag={values("drag")}: {ok} ok, '
               f'{len(rows) - ok} not ok', flush=True)
 
     def progress(done, total, row):

@@ -25,8 +25,11 @@ _US = 1e6
 #: theta, psi (6), U1..U4 (4), the true thrust axis R e3 (3).
 _E, _DE, _OBS, _U, _AX = 0, 3, 6, 12, 16
 N_SERIES = 19
-#: Steps whose series are made at once.
+#: Most steps whose series are made at once; fewer for large B, so that a (steps, B)
+#: temporary stays under ``BLOCK_ELEMENTS`` doubles (64 KB: below malloc's mmap threshold,
+#: no page faults per temporary).
 BLOCK = 64
+BLOCK_ELEMENTS = 8192
 #: Rows of a step's kept inputs: ground truth position and quaternion (7), reference
 #: position (3), attitude set-point angles (3), wind wrench (6), the observers' disturbance
 #: estimates (3 + 3), U1..U4 (4), rotor speeds and the saturation flag (5).
@@ -82,17 +85,18 @@ class StreamingMetrics:
         self.saturated = np.zeros(n, dtype=np.int64)
         #: the inputs of up to BLOCK steps not yet in the series, and whether each case
         #: was flying at each of them
-        self.inputs = np.empty((BLOCK, _N_IN, n))
-        self.active = np.empty((BLOCK, n), dtype=bool)
+        self.block = max(1, min(BLOCK, BLOCK_ELEMENTS // max(n, 1)))
+        self.inputs = np.empty((self.block, _N_IN, n))
+        self.active = np.empty((self.block, n), dtype=bool)
         self.block_start = 0
         self.filled = 0
 
     def step(self, k: int, v: Mapping[str, Any], active: Array) -> None:
         """Add step ``k`` from the step topics' rows (``engine`` names, (fields, B)): its
-        inputs are kept and turned into the series ``BLOCK`` steps at a time (``_flush``:
+        inputs are kept and turned into the series ``self.block`` steps at a time (``_flush``:
         the same element-wise operations on (steps, B) arrays, so fewer numpy calls)."""
         j = k - self.block_start
-        if j == BLOCK:
+        if j == self.block:
             self._flush()
             j = 0
         buf = self.inputs[j]

@@ -196,6 +196,10 @@ class BatchPlant:
         self.rotor_speeds = np.empty((4, self.n))
         #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
         self._rotation: Array | None = None
+        #: the RK4 stage derivatives and stage state, reused every step (a fresh 4 x 13 x B
+        #: array per step is above malloc's mmap threshold from B = 300: page faults)
+        self._k = np.empty((4, 13, self.n))
+        self._stage = np.empty((13, self.n))
         self.reset()
 
     def reset(self) -> None:
@@ -407,7 +411,7 @@ class BatchPlant:
         rotors[4] = saturated
         s0 = self.state
         m0, self._rotation = self._rotation, None
-        k = np.empty((4,) + s0.shape)
+        k = self._k
         k1 = k[0]
         speeds = np.sqrt(w_sq)
         if self.structure.motor_dynamics:
@@ -433,7 +437,7 @@ class BatchPlant:
             rsh = rs1 = rs0
         h = self.h
         half = 0.5 * h
-        stage = np.multiply(half, k1)
+        stage = np.multiply(half, k1, out=self._stage)
         stage += s0
         k2 = self._rhs(stage, wind, rsh, k[1])[0]
         np.multiply(half, k2, out=stage)

@@ -30,9 +30,10 @@ from quad_control.reference_core import ReferenceCore
 from . import adapter
 from .measurement import measure
 from .metrics import StreamingMetrics
+from .mixed import MixedLaw
 from .observers import BatchAttitudeCore, BatchPositionCore
 from .plant import BatchPlant, PlantStructure, plant_configs
-from .sensors import batch_sensor
+from .sensors import BATCHED_SENSORS, batch_sensor
 from .unique import Broadcast
 from .wind import batch_wind, window_steps
 
@@ -70,43 +71,80 @@ def _laws() -> tuple[dict[str, Any], dict[str, Any]]:
     return BATCHED_POSITION_LAWS, BATCHED_ATTITUDE_LAWS
 
 
-def group_key(params: Params) -> tuple:
-    """What must be equal across the cases of one batch."""
+def group_key(params: Params, mix: bool = False) -> tuple:
+    """What must be equal across the cases of one batch.
+
+    ``mix`` False: one law pair, sensor model (and latency) and plant structure per batch.
+    ``mix`` True: only what the batch's shared code needs equal; the batched laws, the
+    batched sensor models and the plant's drag terms may differ per case (``MixedLaw``,
+    ``sensors.BatchMixed``, ``BatchPlant``'s per-case drag masks: the same floats)."""
     plant = params['plant']
     n = step_count(plant['duration'], plant['time_step'])
     sensor = plant['sensor_model']
-    sensor_key: tuple = (sensor,)
-    if sensor == 'noisy':
-        sensor_key += (int(plant['sensor_latency_steps']), plant['sensor_latency_scope'])
+    structure = PlantStructure.of(plant_configs([plant])[0])
+    sensor_key: Any
+    if mix:
+        sensor_key = 'batched' if sensor in BATCHED_SENSORS else sensor
+        plant_key: Any = structure.batch_key()
+        law_key = _law_key(params)
+    else:
+        sensor_key = (sensor,)
+        if sensor == 'noisy':
+            sensor_key += (int(plant['sensor_latency_steps']), plant['sensor_latency_scope'])
+        plant_key = structure
+        law_key = _law_names(params)
     wind = params['wind']
     wind_key: tuple = (wind['wind_model'],)
     if wind['wind_model'].startswith('dryden'):
         wind_key += (window_steps(wind, n),)
-    structure = PlantStructure.of(plant_configs([plant])[0])
-    return (n, plant['time_step'], structure, sensor_key, wind_key,
-            params['position_controller']['position_controller'],
-            params['attitude_controller']['attitude_controller'],
+    return (n, plant['time_step'], plant_key, sensor_key, wind_key, *law_key,
             params['wind']['time_step'], params['reference']['time_step'])
 
 
-def groups(cases: Sequence[Params], batch_size: int | None = None) -> list[list[int]]:
+def _law_key(params: Params) -> tuple:
+    """The laws' part of ``group_key``: batched laws mix in one batch (``MixedLaw``: each
+    law steps its own columns), so they share one key; a law flown per case through the
+    adapter, or the MPC's scalar-only solver, keeps a batch of its own."""
+    pos_laws, att_laws = _laws()
+    pos = params['position_controller']
+    pos_name = pos['position_controller']
+    att_name = params['attitude_controller']['attitude_controller']
+    solver = pos.get('mpc_solver', 'closed_form')
+    return ('batched' if pos_name in pos_laws and solver == 'closed_form' else pos_name,
+            'batched' if att_name in att_laws and solver == 'closed_form' else att_name)
+
+
+def _law_names(params: Params) -> tuple[str, str]:
+    return (params['position_controller']['position_controller'],
+            params['attitude_controller']['attitude_controller'])
+
+
+def groups(cases: Sequence[Params], batch_size: int | None = None, mix: bool = False
+           ) -> list[list[int]]:
     """Case indices grouped by ``group_key`` (first-seen order), split to ``batch_size``."""
     by: dict[tuple, list[int]] = {}
     for i, p in enumerate(cases):
-        by.setdefault(group_key(p), []).append(i)
+        by.setdefault(group_key(p, mix), []).append(i)
     out: list[list[int]] = []
     for idx in by.values():
+        # the cases of one law pair consecutive (first-seen order), so MixedLaw's blocks
+        laws: dict[tuple[str, str], int] = {}
+        for i in idx:
+            laws.setdefault(_law_names(cases[i]), len(laws))
+        idx = sorted(idx, key=lambda i: laws[_law_names(cases[i])])
         size = batch_size or len(idx)
         out.extend(idx[a:a + size] for a in range(0, len(idx), size))
     return out
 
 
-def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None
-        ) -> list[CaseResult]:
+def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None,
+        mix: bool = False) -> list[CaseResult]:
     """Fly every case; results in the order of ``cases``.  A case the scalar loop would
-    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own."""
+    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own.
+    ``mix``: batches of different laws, sensors and drag terms (``group_key``), larger and
+    so cheaper per case-step; the same floats either way."""
     results: list[CaseResult | None] = [None] * len(cases)
-    for idx in groups(cases, batch_size):
+    for idx in groups(cases, batch_size, mix):
         try:
             batch = run_batch([cases[i] for i in idx], record=record)
         except Exception:  # noqa: BLE001 - find the cases that raise, fly the others
@@ -148,7 +186,7 @@ class _Lead:
     def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:
         truth = self.plant.odometry(np.empty((13, self.plant.n)))
         odom = self.sensor.measure(k, truth)
-        mt, bad_t = measure(truth)
+        mt, bad_t = measure(truth, self.plant.rotation_of_state())
         if odom is truth:
             return truth, odom, mt, mt, bad_t
         mo, bad_o = measure(odom)
@@ -157,6 +195,16 @@ class _Lead:
 
 def _reference(params: Sequence[Mapping[str, Any]]) -> Broadcast:
     return Broadcast(params, ReferenceCore, ignore=())
+
+
+def _law(names: Sequence[str], params: Sequence[Mapping[str, Any]], batched: Mapping[str, Any],
+         scalar: Any) -> Any:
+    """The batch's law: the batched class of its one law, else the per-case adapter; cases
+    of several (batched) laws: a ``MixedLaw`` (each law on its consecutive columns)."""
+    if len(set(names)) > 1:
+        return MixedLaw(names, params, lambda name, p: batched[name](p))
+    cls = batched.get(names[0])
+    return cls(params) if cls is not None else scalar(names[0], params)
 
 
 def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResult]:
@@ -173,12 +221,10 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
     sensor = batch_sensor(plant_p) or adapter.ScalarSensor(plant_p)
     wind = batch_wind(wind_p, n) or adapter.ScalarWind(wind_p)
     refs = _reference(ref_p)
-    pos_laws, att_laws = _laws()
-    pos_name = pos_p[0]['position_controller']
-    att_name = att_p[0]['attitude_controller']
-    pos_cls, att_cls = pos_laws.get(pos_name), att_laws.get(att_name)
-    pos_law = pos_cls(pos_p) if pos_cls is not None else adapter.ScalarPositionLaw(pos_name, pos_p)
-    att_law = att_cls(att_p) if att_cls is not None else adapter.ScalarAttitudeLaw(att_name, att_p)
+    pos_law = _law([p['position_controller'] for p in pos_p], pos_p, _laws()[0],
+                   adapter.ScalarPositionLaw)
+    att_law = _law([p['attitude_controller'] for p in att_p], att_p, _laws()[1],
+                   adapter.ScalarAttitudeLaw)
     position = BatchPositionCore(pos_p, pos_law)
     attitude = BatchAttitudeCore(att_p, att_law)
     lead = _Lead(plant, sensor)

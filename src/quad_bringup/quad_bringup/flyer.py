@@ -84,10 +84,11 @@ def fly_scalar(params: Params, record: bool = False) -> Flight:
 
 
 def fly_batch(cases: Sequence[Params], record: bool = False) -> list[Flight]:
-    """Cases through ``quad_batch.engine.run`` (grouped into batches by structure)."""
+    """Cases through ``quad_batch.engine.run``, in mixed batches (laws, sensors and drag
+    terms side by side: fewer, larger batches, the same floats)."""
     from quad_batch import engine
     out = []
-    for r in engine.run(list(cases), record=record):
+    for r in engine.run(list(cases), record=record, mix=True):
         if r.error is not None:
             out.append(Flight(r.error, True, wall_time=r.wall_time))
         else:

@@ -12,12 +12,17 @@ Modes (each a pair: scalar, batch):
 * ``grid``: the 960-case grid of issue 24 (eso_mpc, pid, se3, indi x W20 {5, 10} x sensors
   {none, vio} x aero {paper, drag} x ``--seeds`` seeds) through quad-sweep with ``--engine
   scalar`` and ``--engine batch`` on ``--workers`` workers: wall times and speed-up.
+* ``profile``: one batch of the first ``--sizes`` entry, timed, then again under cProfile;
+  prints the quad_batch functions by cumulative time (docs/performance.md, "Where the time
+  goes at B = 1024").
 
 Usage::
 
     .venv/bin/python benchmarks/batch_bench.py scaling --controller pid --sizes 1,16,256,1024
     .venv/bin/python benchmarks/batch_bench.py scaling --engine-only --sizes 1,16,256,1024,4096
     .venv/bin/python benchmarks/batch_bench.py grid --seeds 30 --workers 2
+    .venv/bin/python benchmarks/batch_bench.py profile --controller eso_mpc --sizes 1024 \
+        --duration 40
 
 Writes a JSON line per measurement to stdout (and ``--out FILE``).
 """
@@ -126,9 +131,32 @@ def grid(args) -> list[dict[str, Any]]:
     return out
 
 
+def profile(args) -> list[dict[str, Any]]:
+    import cProfile
+    import pstats
+
+    from quad_batch import engine
+    b = args.sizes[0]
+    base = _params(args.controller, 1, args.duration)
+    n = round(args.duration / base['plant']['time_step']) + 1
+    cases = [_params(args.controller, s, args.duration) for s in range(1, min(b, 64) + 1)]
+    cases = [cases[i % len(cases)] for i in range(b)]
+    engine.run(cases[:16])                  # imports and caches outside the timing
+    t = time.perf_counter()
+    engine.run(cases)
+    wall = time.perf_counter() - t
+    prof = cProfile.Profile()
+    prof.runcall(engine.run, cases)
+    stats = pstats.Stats(prof)
+    stats.sort_stats('cumulative').print_stats('quad_batch', 40)
+    return [{'mode': 'profile', 'controller': args.controller, 'B': b, 'steps': n,
+             'us_per_case_step': wall / (b * n) * 1e6,
+             'profiled_s': stats.total_tt}]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('mode', choices=('scaling', 'grid'))
+    ap.add_argument('mode', choices=('scaling', 'grid', 'profile'))
     ap.add_argument('--controller', default='pid')
     ap.add_argument('--sizes', default='1,16,256,1024,4096')
     ap.add_argument('--duration', type=float, default=2.0)
@@ -140,7 +168,7 @@ def main(argv=None) -> int:
     args.sizes = [int(s) for s in args.sizes.split(',')]
     from quad_bringup.study_grid import CONTROLLERS
     args.controller_law = CONTROLLERS[args.controller].get('position_controller', 'eso_mpc')
-    rows = scaling(args) if args.mode == 'scaling' else grid(args)
+    rows = {'scaling': scaling, 'grid': grid, 'profile': profile}[args.mode](args)
     for r in rows:
         print(json.dumps(r))
     if args.out:

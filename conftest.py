@@ -5,9 +5,10 @@ Graph tests take their ROS domain IDs from ``QUAD_TEST_DOMAIN_BASE`` (default 10
 writes the shifted base back to the environment before any test module reads it) uses
 ``base .. base + 44``:
 
-* ``domain_id`` cycles through ``base .. base + 24`` (each test's graph is gone before the
+* ``domain_id`` cycles through ``base .. base + 19`` (each test's graph is gone before the
   next starts);
-* a test that needs a second concurrent graph takes ``domain_id + 25`` (``other_domain_id``);
+* a test that needs a second concurrent graph takes ``domain_id + 20`` (``other_domain_id``,
+  ``base + 20 .. base + 39``);
 * the recorder tests use ``base + 25 .. base + 34``, the cross-package tests ``base + 35 ..
   base + 39``, and launches that choose their own domain ``base + 40 .. base + 44``
   (``tests/launching.py``), ranges only tests that run one at a time share.
@@ -36,10 +37,13 @@ _DOMAINS = itertools.count()
 @pytest.fixture
 def domain_id() -> int:
     """A ROS_DOMAIN_ID no other graph of this test session uses at the same time."""
-    return DOMAIN_BASE + next(_DOMAINS) % 25
+    return DOMAIN_BASE + next(_DOMAINS) % 20
 
 
 @pytest.fixture
 def other_domain_id(domain_id) -> int:
-    """A second domain for a test that runs two graphs at once."""
-    return domain_id + 25
+    """A second domain for a test that runs two graphs at once (inside this block: a domain
+    of the next worker's block would meet that worker's graphs)."""
+    other = domain_id + 20
+    assert DOMAIN_BASE <= other < DOMAIN_BASE + DOMAIN_BLOCK, other
+    return other

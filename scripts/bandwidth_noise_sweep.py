@@ -32,7 +32,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from quad_bringup.flyer import ENGINES, Flight, Flyer, nice
+from quad_bringup.flyer import Flight, Flyer, add_engine_argument, nice
 
 ROOT = Path(__file__).resolve().parents[1]
 NOISES = ('none', 'mocap', 'vio', 'gps_ins')
@@ -273,9 +273,7 @@ def main() -> None:
     r = sub.add_parser('run', help='fly the grid and write the JSON rows')
     r.add_argument('--jobs', type=int, default=2)
     r.add_argument('--out', type=Path, default=ROOT / 'results' / 'bandwidth_noise.json')
-    r.add_argument('--engine', choices=ENGINES, default='batch',
-                   help="'batch': the runs B at once (quad_batch); 'scalar': one by one "
-                        'through the no-ROS loop; the same numbers')
+    add_engine_argument(r)
     p = sub.add_parser('report', help='write the report and the figure from the JSON rows')
     p.add_argument('--data', type=Path, default=ROOT / 'results' / 'bandwidth_noise.json')
     p.add_argument('--out', type=Path, default=ROOT / 'docs' / 'bandwidth_noise.md')

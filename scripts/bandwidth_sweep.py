@@ -20,7 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from quad_bringup import scenario
-from quad_bringup.flyer import ENGINES, Flight, Flyer
+from quad_bringup.flyer import Flight, Flyer, add_engine_argument
 
 POSITION_W0 = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 50.0)
 ATTITUDE_W0 = (20.0, 30.0, 40.0, 50.0)
@@ -53,9 +53,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--jobs', type=int, default=2)
     ap.add_argument('--out', type=Path, default=ROOT / 'docs' / 'bandwidth_sweep.md')
-    ap.add_argument('--engine', choices=ENGINES, default='batch',
-                    help="'batch': the runs B at once (quad_batch); 'scalar': one by one "
-                         'through the no-ROS loop; the same numbers')
+    add_engine_argument(ap)
     args = ap.parse_args()
     jobs = [(p, a, s) for p in POSITION_W0 for a in ATTITUDE_W0 for s in SEEDS]
     start = time.perf_counter()

@@ -64,7 +64,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 import tune_baselines as tb  # noqa: E402  (the baselines' gain spaces, from their poles)
 
-from quad_bringup.flyer import Flight, Flyer  # noqa: E402
+from quad_bringup.flyer import Flight, Flyer, add_engine_argument  # noqa: E402
 
 TABLE = ROOT / 'results' / 'pareto.parquet'
 POINT_PRESETS = ROOT / 'results' / 'pareto_presets'
@@ -654,7 +654,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     r.add_argument('--seeds', type=int, default=len(STUDY_SEEDS),
                    help='evaluation seeds 1..N (default the study\'s 20)')
     r.add_argument('--jobs', type=int, default=2)
-    r.add_argument('--engine', choices=('batch', 'scalar'), default='batch')
+    add_engine_argument(r)
     r.add_argument('--out', type=Path, default=TABLE)
     r.add_argument('--point-presets', type=Path, default=POINT_PRESETS,
                    help='folder of the per-point params files')

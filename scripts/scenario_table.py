@@ -23,7 +23,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from quad_bringup.flyer import ENGINES, Flight, Flyer, nice
+from quad_bringup.flyer import Flight, Flyer, add_engine_argument, nice
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ('paper', 'paper_noisy', 'paper_drag', 'realistic')
@@ -89,9 +89,7 @@ def main() -> None:
     ap.add_argument('--bandwidths-from', type=Path, default=None,
                     help='results of scripts/bandwidth_noise_sweep.py run: adds realistic '
                          'with the RMSE-optimal bandwidths of its vio preset')
-    ap.add_argument('--engine', choices=ENGINES, default='batch',
-                    help="'batch': the runs B at once (quad_batch); 'scalar': one by one "
-                         'through the no-ROS loop; the same numbers')
+    add_engine_argument(ap)
     args = ap.parse_args()
     if args.jobs < 1:
         ap.error('--jobs must be at least 1')

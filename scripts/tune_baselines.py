@@ -66,7 +66,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from quad_bringup.flyer import ENGINES, Flight, Flyer
+from quad_bringup.flyer import Flight, Flyer, add_engine_argument
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / 'results' / 'tuning'
@@ -630,10 +630,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     r = sub.add_parser('run', help='tune one law; write its JSON and preset, then the report')
     r.add_argument('--law', required=True, help=f'one of {", ".join(SPACES)}')
     r.add_argument('--jobs', type=int, default=2, help='worker processes (at most 2 here)')
-    r.add_argument('--engine', choices=ENGINES, default='batch',
-                   help="'batch': the grid (and any evaluation of enough runs) B runs at once "
-                        "(quad_batch); 'scalar': every run through the no-ROS loop; the same "
-                        'numbers')
+    add_engine_argument(r, "'batch': the grid (and any evaluation of enough runs) B runs at once "
+                             "(quad_batch); 'scalar': every run through the no-ROS loop; the same "
+                             'numbers')
     r.add_argument('--maxfev', type=int, default=100,
                    help='Nelder-Mead evaluations per start (two starts)')
     sub.add_parser('report', help='rewrite docs/baseline_tuning.md and the presets from '

@@ -195,3 +195,40 @@ def test_parameter_error_is_per_case():
     res_ok, res_bad = engine.run([ok, bad])
     assert res_bad.error is not None and 'bandwidth' in res_bad.error
     assert res_ok.error is None and res_ok.metrics['rmse_3d'] > 0.0
+
+
+def test_osqp_cases_fly_per_case_beside_batched_ones():
+    """The OSQP variant has no batched class: its cases fly through the per-case adapter in a
+    batch of their own, equal to the scalar loop, and the closed-form cases of the same call
+    are unaffected (before, the batched class refused them and the whole call raised)."""
+    closed = case_params('eso_mpc', seed=1, duration=1.0, wind_start=0.2, wind_end=0.8)
+    osqp = scenario.load([scenario.scenario_path('paper')],
+                         {'seed': 2, 'duration': 1.0, 'wind_start': 0.2, 'wind_end': 0.8,
+                          'mpc_solver': 'osqp'})
+    assert osqp['position_controller']['mpc_solver'] == 'osqp'
+    assert osqp['attitude_controller']['mpc_solver'] == 'osqp'
+    for mix in (False, True):
+        assert len(engine.groups([closed, osqp], mix=mix)) == 2
+        for params, res in zip((closed, osqp), engine.run([closed, osqp], record=True, mix=mix)):
+            assert res.error is None, res.error
+            assert largest_difference(loop.run(params), res.record) == 0.0
+
+
+def test_a_batch_that_raises_is_an_error_of_its_own_cases(monkeypatch):
+    """A batch whose flight raises (here a law class that fails on its first step) makes its
+    own cases errors with the exception named; the other batches of the call fly."""
+    good = case_params('pid', seed=1, duration=1.0)
+    doomed = case_params('se3', seed=2, duration=1.0)
+
+    class Broken:
+        def __init__(self, params):
+            pass
+
+        def step(self, *args, **kwargs):
+            raise RuntimeError('broken law')
+
+    from quad_batch import laws
+    monkeypatch.setitem(laws.BATCHED_POSITION_LAWS, 'se3', Broken)
+    res_good, res_doomed = engine.run([good, doomed])
+    assert res_good.error is None and res_good.metrics['rmse_3d'] > 0.0
+    assert res_doomed.error is not None and 'broken law' in res_doomed.error

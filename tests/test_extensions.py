@@ -193,3 +193,23 @@ def test_an_unregistered_toy_is_an_unknown_name(tmp_path, capsys):
     assert code == 2
     err = capsys.readouterr().err
     assert 'toy_' in err
+
+
+def test_a_scenario_file_is_checked_against_the_registries_of_now(tmp_path):
+    """A parsed scenario file is cached per process (a sweep loads one file per case), but
+    its names are checked against the registries: a file that names a law's parameter loads
+    while the law is registered and is refused once it is gone, as a fresh parse would."""
+    from quad_bringup import scenario
+    path = tmp_path / 'toy.yaml'
+    path.write_text("/**:\n  ros__parameters:\n    position_controller: toy_pd\n"
+                    "    toy_gains: [5.0, 2.0]\n")
+    POSITION_LAWS.register('toy_pd', ToyPdLaw, (
+        list_spec('toy_gains', (4.0, 3.0), 'toy PD gains kp, kd', '1/s^2, 1/s', 0.0, 100.0,
+                  2),), 'test: PD with gravity feed-forward')
+    try:
+        loaded = scenario.load([path])
+        assert tuple(loaded['position_controller']['toy_gains']) == (5.0, 2.0)
+    finally:
+        POSITION_LAWS.unregister('toy_pd')
+    with pytest.raises(scenario.ScenarioError, match='toy_gains'):
+        scenario.load([path])

@@ -11,12 +11,11 @@ and sensor models without a batched form.
 """
 from __future__ import annotations
 
-import traceback
-from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from quad_common.failures import describe
 from quad_common.measurement import Measurement
 from quad_common.samples import (
     AttitudeCommand,
@@ -32,11 +31,6 @@ from quad_wind.models import WIND_MODELS
 Array = np.ndarray
 
 
-def describe(exc: BaseException) -> str:
-    """An exception as the sweep records it: type, message, file and line."""
-    last = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-    where = f' ({Path(last.filename).name}:{last.lineno})' if last else ''
-    return f'{type(exc).__name__}: {exc}{where}'
 
 
 def scalar_measurements(meas: Measurement) -> list[Measurement]:

@@ -22,6 +22,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from quad_common import graph, topics
+from quad_common.failures import describe
 from quad_common.records import RunRecord
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_common.steps import step_count
@@ -74,7 +75,8 @@ def _laws() -> tuple[dict[str, Any], dict[str, Any]]:
 def group_key(params: Params, mix: bool = False) -> tuple:
     """What must be equal across the cases of one batch.
 
-    ``mix`` False: one law pair, sensor model (and latency) and plant structure per batch.
+    ``mix`` False: one law pair (and MPC solver), sensor model (and latency) and plant
+    structure per batch.
     ``mix`` True: only what the batch's shared code needs equal; the batched laws, the
     batched sensor models and the plant's drag terms may differ per case (``MixedLaw``,
     ``sensors.BatchMixed``, ``BatchPlant``'s per-case drag masks: the same floats)."""
@@ -92,7 +94,8 @@ def group_key(params: Params, mix: bool = False) -> tuple:
         if sensor == 'noisy':
             sensor_key += (int(plant['sensor_latency_steps']), plant['sensor_latency_scope'])
         plant_key = structure
-        law_key = _law_names(params)
+        law_key = (*_law_names(params), _closed_form(params['position_controller']),
+                   _closed_form(params['attitude_controller']))
     wind = params['wind']
     wind_key: tuple = (wind['wind_model'],)
     if wind['wind_model'].startswith('dryden'):
@@ -106,15 +109,20 @@ def _law_key(params: Params) -> tuple:
     law steps its own columns), so they share one key; a law flown per case through the
     adapter, or the MPC's scalar-only solver, keeps a batch of its own."""
     pos_laws, att_laws = _laws()
-    pos = params['position_controller']
-    pos_name = pos['position_controller']
-    att_name = params['attitude_controller']['attitude_controller']
-    solver = pos.get('mpc_solver', 'closed_form')
-    return ('batched' if pos_name in pos_laws and solver == 'closed_form' else pos_name,
-            'batched' if att_name in att_laws and solver == 'closed_form' else att_name)
+    pos, att = params['position_controller'], params['attitude_controller']
+    pos_name, att_name = pos['position_controller'], att['attitude_controller']
+    return ('batched' if pos_name in pos_laws and _closed_form(pos) else pos_name,
+            'batched' if att_name in att_laws and _closed_form(att) else att_name)
+
+
+def _closed_form(node_params: Mapping[str, Any]) -> bool:
+    """Whether a controller node's MPC (if it has one) is the batched closed form; the OSQP
+    variant flies per case through the adapter."""
+    return node_params.get('mpc_solver', 'closed_form') == 'closed_form'
 
 
 def _law_names(params: Params) -> tuple[str, str]:
+    """The position and attitude law names of a case."""
     return (params['position_controller']['position_controller'],
             params['attitude_controller']['attitude_controller'])
 
@@ -140,15 +148,21 @@ def groups(cases: Sequence[Params], batch_size: int | None = None, mix: bool = F
 def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None,
         mix: bool = False) -> list[CaseResult]:
     """Fly every case; results in the order of ``cases``.  A case the scalar loop would
-    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own.
+    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own; a
+    batch that raises for another reason makes its own cases errors, not the other batches'.
     ``mix``: batches of different laws, sensors and drag terms (``group_key``), larger and
     so cheaper per case-step; the same floats either way."""
     results: list[CaseResult | None] = [None] * len(cases)
     for idx in groups(cases, batch_size, mix):
+        group = [cases[i] for i in idx]
         try:
-            batch = run_batch([cases[i] for i in idx], record=record)
+            batch = run_batch(group, record=record)
         except Exception:  # noqa: BLE001 - find the cases that raise, fly the others
-            batch = _run_checked([cases[i] for i in idx], record)
+            try:
+                batch = _run_checked(group, record)
+            except Exception as exc:  # noqa: BLE001 - this group's error, not the others'
+                n = step_count(group[0]['plant']['duration'], group[0]['plant']['time_step'])
+                batch = [CaseResult(None, describe(exc), n, 0) for _ in group]
         for i, r in zip(idx, batch):
             results[i] = r
     return [r for r in results if r is not None]
@@ -160,7 +174,7 @@ def _scalar_build_error(params: Params) -> str | None:
         for spec in graph.LOCKSTEP_NODES:
             graph.build_core(spec, params[spec.name])
     except Exception as exc:  # noqa: BLE001 - recorded as the case's error
-        return adapter.describe(exc)
+        return describe(exc)
     return None
 
 
@@ -199,8 +213,12 @@ def _reference(params: Sequence[Mapping[str, Any]]) -> Broadcast:
 
 def _law(names: Sequence[str], params: Sequence[Mapping[str, Any]], batched: Mapping[str, Any],
          scalar: Any) -> Any:
-    """The batch's law: the batched class of its one law, else the per-case adapter; cases
-    of several (batched) laws: a ``MixedLaw`` (each law on its consecutive columns)."""
+    """The batch's law: the batched class of its one law, else the per-case adapter (a law
+    without a batched class, or the OSQP solver: ``group_key`` gives those cases a batch of
+    their law alone); cases of several batched laws: a ``MixedLaw`` (each law on its
+    consecutive columns)."""
+    if not all(_closed_form(p) for p in params):
+        return scalar(names[0], params)
     if len(set(names)) > 1:
         return MixedLaw(names, params, lambda name, p: batched[name](p))
     cls = batched.get(names[0])

@@ -17,10 +17,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from quad_common.exit_codes import INTERRUPTED
-
-#: The signals the launcher treats as an interrupt (``processes.Interrupts`` while it runs).
-SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+from quad_common.exit_codes import INTERRUPTED, STOP_SIGNALS
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -29,7 +26,7 @@ def _interrupt(signum: int, frame: object) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``quad_bringup.launch.main`` with interrupts outside the run caught."""
-    for sig in SIGNALS:
+    for sig in STOP_SIGNALS:
         signal.signal(sig, _interrupt)
     prog = 'quad-run' if Path(sys.argv[0]).name == 'quad-run' else 'launch.py'
     try:

@@ -18,15 +18,15 @@ the choice is one of speed only.
 """
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import time
-import traceback
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
+from quad_common.failures import describe
 from quad_common.records import RunRecord
 
 Params = Mapping[str, Mapping[str, Any]]
@@ -39,7 +39,15 @@ MIN_BATCH = 16
 #: free memory, which is the margin).
 RECORD_CASE_BYTES = 6 << 20
 
+#: The engines a script can fly its runs on (``--engine``).
 ENGINES = ('batch', 'scalar')
+ENGINE_HELP = ("'batch': the runs B at once (quad_batch); 'scalar': one by one through the "
+               'no-ROS loop; the same numbers')
+
+
+def add_engine_argument(parser: argparse.ArgumentParser, help: str = ENGINE_HELP) -> None:
+    """The study scripts' ``--engine`` option (default 'batch')."""
+    parser.add_argument('--engine', choices=ENGINES, default='batch', help=help)
 
 
 @dataclass
@@ -61,11 +69,6 @@ class Flight:
 Summary = Callable[[Params, Flight], Any]
 
 
-def describe(exc: BaseException) -> str:
-    """An exception as a failure text: type, message, file and line."""
-    last = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-    where = f' ({Path(last.filename).name}:{last.lineno})' if last else ''
-    return f'{type(exc).__name__}: {exc}{where}'
 
 
 def fly_scalar(params: Params, record: bool = False) -> Flight:
@@ -139,6 +142,7 @@ class Flyer:
         return self.engine == 'batch' and n_cases >= self.min_batch * self.jobs
 
     def __call__(self, cases: Sequence[Params]) -> list[Any]:
+        """The summaries of ``cases``, in their order (batched or one by one: ``batched``)."""
         cases = list(cases)
         self.runs += len(cases)
         if not cases:

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
+from quad_common.exit_codes import STOP_SIGNALS
 from quad_common.topics import NAMESPACE
 
 from .outputs import write_atomic
@@ -26,7 +27,7 @@ class Interrupts:
     """SIGINT, SIGTERM and SIGHUP as KeyboardInterrupt, except while deferred (shutdown):
     a second Ctrl-C then is noted but cannot cut the stop escalation short."""
 
-    SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    SIGNALS = STOP_SIGNALS
 
     def __init__(self) -> None:
         self.received: list[int] = []

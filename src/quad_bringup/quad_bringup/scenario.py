@@ -34,7 +34,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import yaml
 
-from quad_common import graph
+from quad_common import graph, registry
 from quad_common.parameters import ParameterError
 from quad_common.steps import step_count
 
@@ -333,9 +333,11 @@ def _section_node(key: str, path: str) -> str:
     return last
 
 
-#: ``_sections`` of files already read, by (path, text): a sweep loads the same scenario
-#: file for every case (parsing and checking it is most of a case's start-up).
-_SECTIONS_CACHE: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
+#: ``_sections`` of files already read, by (path, text, registry generation): a sweep loads
+#: the same scenario file for every case (parsing and checking it is most of a case's
+#: start-up); the names are checked against the registries, so a law registered or removed
+#: since makes the entry stale.
+_SECTIONS_CACHE: dict[tuple[str, str, int], dict[str, dict[str, Any]]] = {}
 
 
 def _sections(path: Path) -> dict[str, dict[str, Any]]:
@@ -346,7 +348,7 @@ def _sections(path: Path) -> dict[str, dict[str, Any]]:
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(f'{path}: cannot read parameters: '
                             f'{getattr(exc, "strerror", None) or exc}') from None
-    key = (str(path), text)
+    key = (str(path), text, registry.generation())
     if key not in _SECTIONS_CACHE:
         if len(_SECTIONS_CACHE) > 64:
             _SECTIONS_CACHE.clear()

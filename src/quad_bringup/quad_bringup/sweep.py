@@ -72,7 +72,6 @@ import socket
 import sys
 import threading
 import time
-import traceback
 import uuid
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -92,6 +91,7 @@ from quad_analysis.study import (
     write_part,
 )
 from quad_common import exit_codes
+from quad_common.failures import describe
 
 from .study_grid import AERO, CONTROLLERS, DRAG, GRID, SENSORS, controller_presets
 
@@ -245,18 +245,9 @@ def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
             metrics.pop(k, None)
         row.update({k: _cell(v) for k, v in metrics.items()})
         row['parameter_hash'] = phash
-        if failure is not None:
-            row.update(status='diverged', failure=failure)
-        elif row['rmse_3d_last_5s'] is None or not row['rmse_3d_last_5s'] < STABLE_BOUND:
-            row.update(status='unstable',
-                       failure=f'RMSE over the last {LAST_WINDOW:g} s is '
-                               f'{row["rmse_3d_last_5s"]:.3g} m >= {STABLE_BOUND:g} m')
-        else:
-            row.update(status='ok', stable=True)
+        _status(row, failure)
     except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
-        last = traceback.extract_tb(exc.__traceback__)[-1]
-        row['failure'] = (f'{type(exc).__name__}: {exc} '
-                          f'({Path(last.filename).name}:{last.lineno})')
+        row['failure'] = describe(exc)
     row['case_wall_time'] = time.perf_counter() - start
     row['finished_at'] = _dt.datetime.now(_dt.timezone.utc).isoformat()
     row['worker'] = f'{socket.gethostname()}:{os.getpid()}'
@@ -299,9 +290,7 @@ def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str,
         try:
             p, phash = _case_params(case)
         except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
-            last = traceback.extract_tb(exc.__traceback__)[-1]
-            row['failure'] = (f'{type(exc).__name__}: {exc} '
-                              f'({Path(last.filename).name}:{last.lineno})')
+            row['failure'] = describe(exc)
             rows[i] = row
             continue
         row['parameter_hash'] = phash
@@ -310,7 +299,9 @@ def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str,
         params.append(p)
     try:
         results = engine.run(params, mix=True) if params else []
-    except Exception:  # noqa: BLE001 - the engine's own failure: fly these cases one by one
+    except Exception as exc:  # noqa: BLE001 - the engine's own failure: fly these one by one
+        print(f'quad-sweep: the batched engine failed on {len(flown)} cases '
+              f'({describe(exc)}); flying them one by one', file=sys.stderr, flush=True)
         for i in flown:
             rows[i] = run_case(cases[i])
         flown, results = [], []

@@ -5,6 +5,8 @@ for their inputs and results.
 """
 from __future__ import annotations
 
+import signal
+
 #: The run (or the node, or the command) finished normally.
 OK = 0
 #: A node died (launcher), or a result is incomplete or inconsistent (analysis, sweep).
@@ -17,3 +19,5 @@ DIVERGED = 3
 TIMEOUT = 4
 #: Interrupted (SIGINT, SIGTERM, SIGHUP); 128 + SIGINT as shells report it.
 INTERRUPTED = 130
+#: The signals that interrupt a run or stop a node quietly (exit ``INTERRUPTED``).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)

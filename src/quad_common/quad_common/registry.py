@@ -66,6 +66,16 @@ class Names(Sequence[str]):
         return f'Names({self._registry.role!r})'
 
 
+#: Changes of any registry so far (``generation``).
+_changes = 0
+
+
+def generation() -> int:
+    """A number that changes whenever any registry gains or loses an entry: what was
+    checked against the registries (a cached scenario file) is stale when it changed."""
+    return _changes
+
+
 class Registry(Generic[T]):
     """Named implementations of one role, in registration order."""
 
@@ -91,10 +101,12 @@ class Registry(Generic[T]):
                                         f'declared differently by {other.name!r}')
         self._entries[name] = Entry(name, factory, tuple(parameters), description,
                                     tuple(checks), tuple((extra or {}).items()))
+        _changed()
 
     def unregister(self, name: str) -> None:
         """Remove ``name`` (tests that register their own implementations clean up)."""
-        self._entries.pop(name, None)
+        if self._entries.pop(name, None) is not None:
+            _changed()
 
     def names(self) -> tuple[str, ...]:
         return tuple(self._entries)
@@ -135,3 +147,8 @@ class Registry(Generic[T]):
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
+
+
+def _changed() -> None:
+    global _changes
+    _changes += 1

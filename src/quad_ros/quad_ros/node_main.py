@@ -31,6 +31,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from quad_common import exit_codes, graph
+from quad_common.exit_codes import STOP_SIGNALS
 from quad_common.interfaces import CoreError
 
 from .dds_profile import apply_localhost_profile
@@ -38,8 +39,6 @@ from .ros_params import InvalidParametersExit
 
 #: Seconds a node waits at most for its subscribers' acknowledgements before it exits.
 ACK_TIMEOUT = 5.0
-#: The signals that end a node quietly.
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 @runtime_checkable

@@ -195,7 +195,6 @@ class _Lead:
 
     def __init__(self, plant: BatchPlant, sensor: Any) -> None:
         self.plant, self.sensor = plant, sensor
-        self.truth = np.empty((13, plant.n))
 
     def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:
         truth = self.plant.odometry(np.empty((13, self.plant.n)))

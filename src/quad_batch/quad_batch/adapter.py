@@ -31,8 +31,6 @@ from quad_wind.models import WIND_MODELS
 Array = np.ndarray
 
 
-
-
 def scalar_measurements(meas: Measurement) -> list[Measurement]:
     """Per case, the scalar ``Measurement`` (the same floats)."""
     rows = np.array((*meas.position, *meas.velocity, *meas.euler, *meas.euler_rates,

@@ -45,9 +45,9 @@ ENGINE_HELP = ("'batch': the runs B at once (quad_batch); 'scalar': one by one t
                'no-ROS loop; the same numbers')
 
 
-def add_engine_argument(parser: argparse.ArgumentParser, help: str = ENGINE_HELP) -> None:
+def add_engine_argument(parser: argparse.ArgumentParser, help_text: str = ENGINE_HELP) -> None:
     """The study scripts' ``--engine`` option (default 'batch')."""
-    parser.add_argument('--engine', choices=ENGINES, default='batch', help=help)
+    parser.add_argument('--engine', choices=ENGINES, default='batch', help=help_text)
 
 
 @dataclass
@@ -67,8 +67,6 @@ class Flight:
 
 
 Summary = Callable[[Params, Flight], Any]
-
-
 
 
 def fly_scalar(params: Params, record: bool = False) -> Flight:

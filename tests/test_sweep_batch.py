@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -87,3 +88,34 @@ def test_batch_size_for():
 def test_engine_option_is_checked():
     with pytest.raises(ValueError):
         sweep.run_sweep([], '/nonexistent/x.parquet', engine='vector')
+
+
+def test_a_registered_metric_reaches_the_batched_rows():
+    """A metric added to the registry (one decorated function, docs/architecture.md) is a
+    column of the batched engine's rows too, with the scalar path's value exactly: the
+    engine does not compute it, so ``quad_bringup.batched`` keeps the records and makes it
+    with the registry's function.  Before, the batched rows silently lacked the column."""
+    from quad_analysis.metrics import METRICS, metric
+    from quad_batch.metrics import METRIC_NAMES
+    from quad_bringup import batched
+
+    assert METRIC_NAMES <= set(METRICS.names())     # no stale name hides a metric
+    before = batched.unbatched_metrics()             # () unless metrics.py gained one
+
+    @metric('toy_sum_abs_z_error', 'm', 'test: sum of |z error| over the run')
+    def _toy(ctx):
+        return float(np.sum(np.abs(ctx.errors[1][:, 2])))
+
+    try:
+        assert batched.unbatched_metrics() == (*before, 'toy_sum_abs_z_error')
+        cases = sweep.make_cases(seeds=[1, 2], w20s=(5.0,), controllers=('pid', 'eso_mpc'),
+                                 sensors=('vio',), aeros=('drag',),
+                                 overrides={'duration': 2.0, 'wind_start': 0.5})
+        rows = sweep.run_batch_cases(cases)
+        for case, row in zip(cases, rows):
+            ref = sweep.run_case(case)
+            assert row['status'] == ref['status'] != 'error', row['failure']
+            assert row['toy_sum_abs_z_error'] == ref['toy_sum_abs_z_error'] > 0.0
+    finally:
+        METRICS.unregister('toy_sum_abs_z_error')
+    assert batched.unbatched_metrics() == before

@@ -35,6 +35,17 @@ BLOCK_ELEMENTS = 8192
 #: estimates (3 + 3), U1..U4 (4), rotor speeds and the saturation flag (5).
 _IN_TRUTH, _IN_REF, _IN_SP, _IN_F, _IN_PO, _IN_AO, _IN_U, _IN_ROT = 0, 7, 10, 13, 19, 22, 25, 29
 _N_IN = 34
+#: The metrics of quad_analysis's registry (``METRICS`` names) that ``finish`` computes; the
+#: run facts scenario, seed and parameter_hash are the caller's.  A metric registered beyond
+#: these is made from the case's record by the layer above (``quad_bringup.batched``).
+METRIC_NAMES = frozenset((
+    'rmse_3d', 'rmse_3d_after_5s', 'rmse_3d_wind', 'rmse_3d_calm', 'max_error_wind',
+    'rmse_axis', 'attitude_rmse', 'max_tilt', 'control_effort', 'saturation_steps',
+    'observer_rmse', 'steps', 'sim_time', 'wall_time', 'real_time_factor', 'max_error',
+    'final_error', 'observer_rmse_wind', 'max_rotor_speed', 'min_rotor_speed', 'matched_steps',
+    'recorder_wall_time', 'recorder_real_time_factor', 'defaulted_parameters', 'absent_topics',
+    'rmse_3d_last_5s', 'force_effort', 'moment_effort'))
+RUN_FACTS = frozenset(('scenario', 'seed', 'parameter_hash'))
 
 
 def _normalised(qx: Array, qy: Array, qz: Array, qw: Array) -> tuple[Array, ...]:

@@ -29,16 +29,12 @@ from typing import Any, Callable, Mapping, Sequence
 from quad_common.failures import describe
 from quad_common.records import RunRecord
 
+from .batched import RECORD_CASE_BYTES, unbatched_metrics
+
 Params = Mapping[str, Mapping[str, Any]]
 
 #: Fewest cases per process for which a batch beats the scalar loop (see the docstring).
 MIN_BATCH = 16
-#: Memory a batched case holds with ``record=True`` over 40 s: its step rows twice (the
-#: batch's history and the case's record, 82 doubles x 4001 steps, 2.6 MB each), the metric
-#: series (0.6 MB) and its states, bytes (``sweep.batch_size_for`` keeps to a quarter of the
-#: free memory, which is the margin).
-RECORD_CASE_BYTES = 6 << 20
-
 #: The engines a script can fly its runs on (``--engine``).
 ENGINES = ('batch', 'scalar')
 ENGINE_HELP = ("'batch': the runs B at once (quad_batch); 'scalar': one by one through the "
@@ -86,10 +82,11 @@ def fly_scalar(params: Params, record: bool = False) -> Flight:
 
 def fly_batch(cases: Sequence[Params], record: bool = False) -> list[Flight]:
     """Cases through ``quad_batch.engine.run``, in mixed batches (laws, sensors and drag
-    terms side by side: fewer, larger batches, the same floats)."""
-    from quad_batch import engine
+    terms side by side: fewer, larger batches, the same floats), with every registered
+    metric (``batched.fly``)."""
+    from .batched import fly
     out = []
-    for r in engine.run(list(cases), record=record, mix=True):
+    for r in fly(cases, record=record):
         if r.error is not None:
             out.append(Flight(r.error, True, wall_time=r.wall_time))
         else:
@@ -110,10 +107,12 @@ def _batch_task(task: tuple[Summary, bool, Sequence[Params]]) -> list[Any]:
 def chunks(cases: Sequence[Params], jobs: int, record: bool = False) -> list[list[Params]]:
     """The cases in equal chunks, one batch per process (or a multiple of ``jobs`` of
     them), each within ``sweep.batch_size_for``'s memory bound (``RECORD_CASE_BYTES`` a
-    case with records) and its largest batch."""
+    case with records, which a metric the engine does not compute needs too) and its
+    largest batch."""
     from .sweep import CASE_BYTES, batch_size_for
+    keeps_records = record or bool(unbatched_metrics())
     largest = batch_size_for(len(cases), jobs, batches_per_worker=1,
-                             case_bytes=RECORD_CASE_BYTES if record else CASE_BYTES)
+                             case_bytes=RECORD_CASE_BYTES if keeps_records else CASE_BYTES)
     n = jobs * math.ceil(math.ceil(len(cases) / largest) / jobs)
     size = math.ceil(len(cases) / n)
     return [list(cases[i:i + size]) for i in range(0, len(cases), size)]

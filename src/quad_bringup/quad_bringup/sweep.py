@@ -93,6 +93,7 @@ from quad_analysis.study import (
 from quad_common import exit_codes
 from quad_common.failures import describe
 
+from .batched import RECORD_CASE_BYTES, unbatched_metrics
 from .study_grid import AERO, CONTROLLERS, DRAG, GRID, SENSORS, controller_presets
 
 
@@ -277,8 +278,9 @@ def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str,
     """Fly cases with the batched engine (``quad_batch.engine``): one row per case, the
     columns of ``run_case`` (``case_wall_time``: the batch's wall time over its size).
     Never raises: a case that raises is an 'error' row, and if the batch itself fails every
-    case falls back to ``run_case``."""
-    from quad_batch import engine
+    case falls back to ``run_case``.  Every registered metric is a column
+    (``batched.fly``)."""
+    from .batched import fly
 
     start = time.perf_counter()
     cases = [c if isinstance(c, Case) else Case(**c) for c in cases]
@@ -298,7 +300,7 @@ def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str,
         flown.append(i)
         params.append(p)
     try:
-        results = engine.run(params, mix=True) if params else []
+        results = fly(params) if params else []
     except Exception as exc:  # noqa: BLE001 - the engine's own failure: fly these one by one
         print(f'quad-sweep: the batched engine failed on {len(flown)} cases '
               f'({describe(exc)}); flying them one by one', file=sys.stderr, flush=True)
@@ -438,7 +440,9 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
         try:
             if engine == 'batch':
                 n_workers = len(client.scheduler_info().get('workers', {})) or workers or 1
-                size = batch_size or batch_size_for(len(todo), n_workers)
+                size = batch_size or batch_size_for(
+                    len(todo), n_workers,
+                    case_bytes=RECORD_CASE_BYTES if unbatched_metrics() else CASE_BYTES)
                 # an explicit batch size keeps one controller and condition per task; the
                 # automatic one mixes them (larger batches, the same floats)
                 groups = batches(todo, size, mix=batch_size is None)

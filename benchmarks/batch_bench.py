@@ -21,6 +21,7 @@ Usage::
     .venv/bin/python benchmarks/batch_bench.py scaling --controller pid --sizes 1,16,256,1024
     .venv/bin/python benchmarks/batch_bench.py scaling --engine-only --sizes 1,16,256,1024,4096
     .venv/bin/python benchmarks/batch_bench.py grid --seeds 30 --workers 2
+    .venv/bin/python benchmarks/batch_bench.py grid --engines batch --batches-per-worker 1
     .venv/bin/python benchmarks/batch_bench.py profile --controller eso_mpc --sizes 1024 \
         --duration 40
 
@@ -29,6 +30,7 @@ Writes a JSON line per measurement to stdout (and ``--out FILE``).
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import tempfile
 import time
@@ -116,18 +118,23 @@ def grid(args) -> list[dict[str, Any]]:
                              controllers=('eso_mpc', 'pid', 'se3', 'indi'),
                              sensors=('none', 'vio'), aeros=('paper', 'drag'))
     walls = {}
-    for name in ('scalar', 'batch'):
+    if args.batches_per_worker:    # the automatic batch size with another spread (a probe)
+        sweep.batch_size_for = functools.partial(sweep.batch_size_for,
+                                                 batches_per_worker=args.batches_per_worker)
+    for name in args.engines:
         with tempfile.TemporaryDirectory() as tmp:
             t = time.perf_counter()
             s = sweep.run_sweep(cases, Path(tmp) / 'grid.parquet', workers=args.workers,
                                 engine=name)
             walls[name] = time.perf_counter() - t
         row = {'mode': 'grid', 'engine': name, 'cases': len(cases), 'workers': args.workers,
+               'batches_per_worker': args.batches_per_worker,
                'wall_time': walls[name], 'not_ok': s['not_ok'],
                'batches': s.get('batches'), 'batch_size': s.get('batch_size')}
         out.append(row)
         print(json.dumps(row), flush=True)
-    out.append({'mode': 'grid', 'speedup': walls['scalar'] / walls['batch']})
+    if len(walls) == 2:
+        out.append({'mode': 'grid', 'speedup': walls['scalar'] / walls['batch']})
     return out
 
 
@@ -163,9 +170,15 @@ def main(argv=None) -> int:
     ap.add_argument('--engine-only', action='store_true')
     ap.add_argument('--seeds', type=int, default=30)
     ap.add_argument('--workers', type=int, default=2)
+    ap.add_argument('--engines', default='scalar,batch',
+                    help="grid: the engines to fly, in order ('scalar,batch')")
+    ap.add_argument('--batches-per-worker', type=int, default=None,
+                    help='grid: batches per worker of the automatic batch size (default: '
+                         "quad-sweep's)")
     ap.add_argument('--out', type=Path, default=None)
     args = ap.parse_args(argv)
     args.sizes = [int(s) for s in args.sizes.split(',')]
+    args.engines = args.engines.split(',')
     from quad_bringup.study_grid import CONTROLLERS
     args.controller_law = CONTROLLERS[args.controller].get('position_controller', 'eso_mpc')
     rows = {'scaling': scaling, 'grid': grid, 'profile': profile}[args.mode](args)

@@ -232,3 +232,37 @@ def test_a_batch_that_raises_is_an_error_of_its_own_cases(monkeypatch):
     res_good, res_doomed = engine.run([good, doomed])
     assert res_good.error is None and res_good.metrics['rmse_3d'] > 0.0
     assert res_doomed.error is not None and 'broken law' in res_doomed.error
+
+
+def test_a_built_in_name_registered_with_a_users_class_flies_that_class(monkeypatch):
+    """A user's variant registered under a built-in name (here pid's position law and the
+    paper Dryden model) is what both engines fly: the batched twin of the built-in only
+    stands in while the registry holds the class it restates (``quad_batch.mirrors``).
+    Before, the batch flew the built-in by name and its records differed from the scalar
+    loop's.  The entries are swapped in place so that the registries keep their order."""
+    import dataclasses
+
+    from quad_control.laws import POSITION_LAWS
+    from quad_control.laws import pid as pid_law
+    from quad_wind.models import WIND_MODELS, Dryden
+
+    class MyPid(pid_law.PidPositionLaw):
+        def step(self, meas, ref, disturbance):
+            sp = super().step(meas, ref, disturbance)
+            return sp._replace(thrust=sp.thrust * 0.9)
+
+    class MyDryden(Dryden):
+        def step(self, t, position, velocity):
+            w = super().step(t, position, velocity)
+            return w._replace(vx=w.vx + 1.0)
+
+    for registry, name, factory in ((POSITION_LAWS, 'pid', MyPid),
+                                    (WIND_MODELS, 'dryden_paper',
+                                     lambda p: MyDryden(p, 'paper'))):
+        monkeypatch.setitem(registry._entries, name,
+                            dataclasses.replace(registry.entry(name), factory=factory))
+    cases = [case_params('pid', 'vio', 'drag', s, duration=1.0, wind_start=0.2) for s in (1, 2)]
+    cases.append(case_params('eso_mpc', seed=3, duration=1.0, wind_start=0.2))
+    for mix in (False, True):
+        for params, res in zip(cases, engine.run(cases, record=True, mix=mix)):
+            assert largest_difference(loop.run(params), res.record) == 0.0

@@ -213,3 +213,89 @@ def test_a_scenario_file_is_checked_against_the_registries_of_now(tmp_path):
         POSITION_LAWS.unregister('toy_pd')
     with pytest.raises(scenario.ScenarioError, match='toy_gains'):
         scenario.load([path])
+
+
+class ToyFragileReference:
+    """A reference undefined after ``toy_fail_time`` (it raises, as a user's plan might)."""
+
+    def __init__(self, params: Params) -> None:
+        self.t_fail = params['toy_fail_time']
+
+    def at(self, t: float) -> ReferenceSample:
+        if t > self.t_fail:
+            raise ValueError(f'toy reference: undefined after {self.t_fail} s')
+        return ReferenceSample(0.5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+class ToyBadSensor:
+    """From step 5, odometry the scalar ``measure`` refuses: mode 1 a non-unit quaternion,
+    mode 2 a NaN; mode 9 refuses its parameters."""
+
+    covariance = (ZERO36, ZERO36)
+
+    def __init__(self, params: Params) -> None:
+        self.mode = params['toy_bad_mode']
+        if self.mode == 9:
+            raise ValueError('toy sensor refuses mode 9')
+
+    def measure(self, k: int, truth: OdometryRow) -> OdometryRow:
+        if k < 5:
+            return truth
+        if self.mode == 1:
+            return truth._replace(qw=truth.qw * 1.1)
+        return truth._replace(z=float('nan')) if self.mode == 2 else truth
+
+
+class ToyPickyLaw(ToyPdLaw):
+    """The toy PD refusing a proportional gain above 50 when built."""
+
+    def __init__(self, params: Params) -> None:
+        super().__init__(params)
+        if params['toy_gains'][0] > 50.0:
+            raise ValueError('toy law: kp too large')
+
+
+def test_the_batched_engine_names_each_cases_error_as_the_scalar_loop(toys):
+    """Errors through the batched engine (quad-sweep's default) are the scalar loop's, per
+    case, and leave the other cases of the call alone: a reference that raises mid-run
+    (before: every case of its batch got its error), odometry the plant's reader refuses
+    (before: one generic text without the value or the line), and a case whose sensor and
+    law both refuse their parameters (the first core in node order is named, as the scalar
+    loop builds them; before: the last)."""
+    from quad_batch import engine
+    from quad_bringup import loop
+    from quad_common.failures import describe
+    from quad_control.references import REFERENCES
+
+    REFERENCES.register('toy_fragile', ToyFragileReference, (
+        float_spec('toy_fail_time', 0.5, 'toy: last defined time', 's', 0.0, 100.0),), 'test')
+    SENSORS.register('toy_bad', ToyBadSensor, (
+        float_spec('toy_bad_mode', 0.0, 'toy: which fault', '', 0.0, 10.0),), 'test')
+    POSITION_LAWS.register('toy_picky', ToyPickyLaw, POSITION_LAWS.entry('toy_pd').parameters,
+                           'test: refuses kp > 50')
+    try:
+        short = {'duration': 1.0, 'attitude_controller': 'pid'}
+        overrides = [short, {**short, 'trajectory': 'toy_fragile'},
+                     {**short, 'trajectory': 'hover'},
+                     {**short, 'sensor_model': 'toy_bad', 'toy_bad_mode': 1.0},
+                     {**short, 'sensor_model': 'toy_bad', 'toy_bad_mode': 2.0},
+                     {**short, 'sensor_model': 'toy_bad', 'toy_bad_mode': 9.0,
+                      'position_controller': 'toy_picky', 'toy_gains': [60.0, 3.0]}]
+        cases = [scenario.load([scenario.scenario_path('paper')], o) for o in overrides]
+        expected = []
+        for params in cases:
+            try:
+                loop.run(params)
+                expected.append(None)
+            except Exception as exc:  # noqa: BLE001 - the scalar loop's error text
+                expected.append(describe(exc))
+        assert expected[0] is None and expected[2] is None
+        assert 'undefined after 0.5' in expected[1] and 'not unit' in expected[3]
+        assert 'non-finite' in expected[4] and 'mode 9' in expected[5]
+        for mix in (False, True):
+            got = [r.error for r in engine.run(cases, mix=mix)]
+            assert got == expected, mix
+    finally:
+        REFERENCES.unregister('toy_fragile')
+        SENSORS.unregister('toy_bad')
+        POSITION_LAWS.unregister('toy_picky')

@@ -23,6 +23,8 @@ import numpy as np
 
 from quad_common import graph, topics
 from quad_common.failures import describe
+from quad_common.layouts import MessageError
+from quad_common.measurement import measure as scalar_measure
 from quad_common.records import RunRecord
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_common.steps import step_count
@@ -34,7 +36,7 @@ from .metrics import StreamingMetrics
 from .mixed import MixedLaw
 from .observers import BatchAttitudeCore, BatchPositionCore
 from .plant import BatchPlant, PlantStructure, plant_configs
-from .sensors import BATCHED_SENSORS, batch_sensor
+from .sensors import batch_sensor, batched_sensor
 from .unique import Broadcast
 from .wind import batch_wind, window_steps
 
@@ -68,8 +70,18 @@ class CaseResult:
 
 
 def _laws() -> tuple[dict[str, Any], dict[str, Any]]:
-    from .laws import BATCHED_ATTITUDE_LAWS, BATCHED_POSITION_LAWS
-    return BATCHED_POSITION_LAWS, BATCHED_ATTITUDE_LAWS
+    """The batched position and attitude laws in force (``laws.current``)."""
+    from quad_control.laws import ATTITUDE_LAWS, POSITION_LAWS
+
+    from .laws import (
+        BATCHED_ATTITUDE_LAWS,
+        BATCHED_POSITION_LAWS,
+        MIRRORED_ATTITUDE_LAWS,
+        MIRRORED_POSITION_LAWS,
+    )
+    from .mirrors import current
+    return (current(BATCHED_POSITION_LAWS, POSITION_LAWS, MIRRORED_POSITION_LAWS),
+            current(BATCHED_ATTITUDE_LAWS, ATTITUDE_LAWS, MIRRORED_ATTITUDE_LAWS))
 
 
 def group_key(params: Params, mix: bool = False) -> tuple:
@@ -86,7 +98,7 @@ def group_key(params: Params, mix: bool = False) -> tuple:
     structure = PlantStructure.of(plant_configs([plant])[0])
     sensor_key: Any
     if mix:
-        sensor_key = 'batched' if sensor in BATCHED_SENSORS else sensor
+        sensor_key = 'batched' if batched_sensor(sensor) else sensor
         plant_key: Any = structure.batch_key()
         law_key = _law_key(params)
     else:
@@ -160,12 +172,32 @@ def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None
         except Exception:  # noqa: BLE001 - find the cases that raise, fly the others
             try:
                 batch = _run_checked(group, record)
-            except Exception as exc:  # noqa: BLE001 - this group's error, not the others'
-                n = step_count(group[0]['plant']['duration'], group[0]['plant']['time_step'])
-                batch = [CaseResult(None, describe(exc), n, 0) for _ in group]
+            except Exception:  # noqa: BLE001 - raised mid-run: find the case, fly it alone
+                batch = [_run_alone(c, record) for c in group]
         for i, r in zip(idx, batch):
             results[i] = r
     return [r for r in results if r is not None]
+
+
+def _run_alone(case: Params, record: bool) -> CaseResult:
+    """One case as a batch of its own; what it raises (a part that fails mid-run, e.g. a
+    reference undefined after some time) is its error, as the scalar loop raises it."""
+    try:
+        return run_batch([case], record=record)[0]
+    except Exception as exc:  # noqa: BLE001 - recorded as the case's error
+        n = step_count(case['plant']['duration'], case['plant']['time_step'])
+        return CaseResult(None, describe(exc), n, 0)
+
+
+def _odometry_error(truth: Array, odometry: Array, k: int) -> str:
+    """The scalar loop's error for a case whose rows the batched ``measure`` flagged: the
+    scalar ``measure`` of the truth, then of the odometry (the loop's order), as raised."""
+    for row in (truth, odometry):
+        try:
+            scalar_measure(row.tolist())
+        except MessageError as exc:
+            return describe(exc)
+    return f'MessageError: odometry is non-finite, not unit or its rates overflow at step {k}'
 
 
 def _scalar_build_error(params: Params) -> str | None:
@@ -251,9 +283,10 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
     rows = np.full(n_cases, n + 1, dtype=np.int64)
     failure: list[str | None] = [None] * n_cases
     error: list[str | None] = [None] * n_cases
-    for part in scalar_parts:
+    for part in scalar_parts:       # in node order: the first core that refuses is named
         for i, msg in part.errors.items():
-            error[i] = msg
+            if error[i] is None:
+                error[i] = msg
             active[i] = False
             rows[i] = 0
     hist = ({key: np.zeros((n + 1, len(f), n_cases)) for key, f in TOPIC_FIELDS.items()}
@@ -272,8 +305,7 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
             bad &= active
             if bad.any():
                 for j in np.flatnonzero(bad).tolist():
-                    error[j] = ('MessageError: odometry is non-finite, not unit or its rates '
-                                f'overflow at step {k}')
+                    error[j] = _odometry_error(truth[:, j], odom[:, j], k)
                     rows[j] = k
                     active[j] = False
             wind_row = wind.step(k, mt.position, mt.velocity)
@@ -322,7 +354,9 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
             for key, h in hist.items():
                 rec.stamps[key] = stamps
                 rec.data[key] = np.ascontiguousarray(h[:rows[i], :, i])
-        out.append(CaseResult(failure[i], error[i], n, int(rows[i]), metrics[i], rec, per_case))
+        # a case that raised has no metrics (the scalar loop gives none)
+        out.append(CaseResult(failure[i], error[i], n, int(rows[i]),
+                              metrics[i] if error[i] is None else {}, rec, per_case))
     return out
 
 

@@ -12,8 +12,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from quad_sim.sensors import DRAWS_PER_STEP, SENSOR_STREAM, NoisySensor
+from quad_sim.sensors import DRAWS_PER_STEP, SENSOR_STREAM, SENSORS, IdentitySensor, NoisySensor
 
+from .mirrors import mirrors
 from .plant import rotation
 
 Array = np.ndarray
@@ -157,14 +158,20 @@ def _sensor_key(params: Mapping[str, Any]) -> tuple:
     return (name,)
 
 
-#: The sensor models with a batched class (they mix in one batch, ``BatchMixed``).
-BATCHED_SENSORS = ('identity', 'noisy')
+#: The sensor models with a batched class (they mix in one batch, ``BatchMixed``) and the
+#: scalar class each restates (``mirrors``).
+MIRRORED_SENSORS: dict[str, type] = {'identity': IdentitySensor, 'noisy': NoisySensor}
+
+
+def batched_sensor(name: str) -> bool:
+    """Whether sensor model ``name`` flies batched (registered with the class restated)."""
+    return name in MIRRORED_SENSORS and mirrors(SENSORS, name, MIRRORED_SENSORS)
 
 
 def batch_sensor(params: Sequence[Mapping[str, Any]]) -> Any:
     """The batched sensor model of the cases (None: a model without a batched class)."""
     keys = {_sensor_key(p) for p in params}
-    if any(k[0] not in BATCHED_SENSORS for k in keys):
+    if not all(batched_sensor(k[0]) for k in keys):
         return None
     if len(keys) > 1:
         return BatchMixed(params)

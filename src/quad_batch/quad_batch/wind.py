@@ -19,8 +19,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from quad_wind.dryden import _C, _H_MAX_FT, _H_MIN_FT, _SQRT3, FEET, DrydenConfig
-from quad_wind.models import WIND_MODELS
+from quad_wind.models import WIND_MODELS, dryden_mil, dryden_paper
 
+from .mirrors import mirrors
 from .unique import Broadcast
 
 Array = np.ndarray
@@ -186,6 +187,8 @@ class StateFreeWind:
         return self.groups.rows(lambda m: m.step(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
 
 
+#: The Dryden models ``BatchDryden`` restates, with their scalar factories (``mirrors``).
+DRYDEN_FORMS = {'dryden_paper': dryden_paper, 'dryden_mil': dryden_mil}
 #: Wind models known not to read the vehicle state.
 STATE_FREE = ('gust',)
 
@@ -193,7 +196,7 @@ STATE_FREE = ('gust',)
 def batch_wind(params: Sequence[Mapping[str, Any]], last_step: int) -> Any:
     """The batched wind model of the cases (one ``wind_model`` for the whole batch)."""
     name = params[0]['wind_model']
-    if name in ('dryden_paper', 'dryden_mil'):
+    if name in DRYDEN_FORMS and mirrors(WIND_MODELS, name, DRYDEN_FORMS):
         return BatchDryden(params, name.split('_')[1], window_steps(params[0], last_step))
     if name in STATE_FREE:
         return StateFreeWind(params, name)

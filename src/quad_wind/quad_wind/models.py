@@ -37,9 +37,20 @@ class Dryden:
         return WindSample(*world, *uvw)
 
 
-WIND_MODELS.register('dryden_paper', lambda p: Dryden(p, 'paper'), DRYDEN_PARAMETERS,
+def dryden_paper(params: Mapping[str, Any]) -> Dryden:
+    """The paper's Dryden form (a named factory: the batched engine checks which is
+    registered)."""
+    return Dryden(params, 'paper')
+
+
+def dryden_mil(params: Mapping[str, Any]) -> Dryden:
+    """The MIL-HDBK-1797 Dryden form."""
+    return Dryden(params, 'mil')
+
+
+WIND_MODELS.register('dryden_paper', dryden_paper, DRYDEN_PARAMETERS,
                      'Dryden turbulence, first-order filters of the paper (eq 11-12)')
-WIND_MODELS.register('dryden_mil', lambda p: Dryden(p, 'mil'), DRYDEN_PARAMETERS,
+WIND_MODELS.register('dryden_mil', dryden_mil, DRYDEN_PARAMETERS,
                      'Dryden turbulence, MIL-HDBK-1797 spectra (second-order v, w)')
 WIND_MODELS.register('gust', gust.GustWind, gust.PARAMETERS,
                      "mean wind plus a deterministic 1-cosine gust (MIL-F-8785C shape)")

@@ -15,6 +15,11 @@ first).  ``mpc_solver: osqp`` stays scalar (refused).  Keys are the scalar regis
 """
 from __future__ import annotations
 
+from quad_control.laws import eso_mpc as _eso_mpc
+from quad_control.laws import indi as _indi
+from quad_control.laws import pid as _pid
+from quad_control.laws import se3 as _se3
+
 from . import eso_mpc, indi, pid, se3
 
 BATCHED_POSITION_LAWS: dict[str, type] = {
@@ -30,4 +35,18 @@ BATCHED_ATTITUDE_LAWS: dict[str, type] = {
     'indi': indi.BatchedIndiAttitudeLaw,
 }
 
-__all__ = ['BATCHED_ATTITUDE_LAWS', 'BATCHED_POSITION_LAWS']
+#: The scalar class each batched law restates.  A batched class flies a name only while the
+#: registry holds that class under it: a name registered again with another class (a user's
+#: variant of a built-in law) flies per case through the adapter, as its own code says.
+MIRRORED_POSITION_LAWS: dict[str, type] = {
+    'eso_mpc': _eso_mpc.EsoMpcPositionLaw, 'pid': _pid.PidPositionLaw,
+    'se3': _se3.SE3PositionLaw, 'indi': _indi.IndiPositionLaw,
+}
+MIRRORED_ATTITUDE_LAWS: dict[str, type] = {
+    'eso_mpc': _eso_mpc.EsoMpcAttitudeLaw, 'pid': _pid.PidAttitudeLaw,
+    'se3': _se3.SE3AttitudeLaw, 'indi': _indi.IndiAttitudeLaw,
+}
+
+
+__all__ = ['BATCHED_ATTITUDE_LAWS', 'BATCHED_POSITION_LAWS', 'MIRRORED_ATTITUDE_LAWS',
+           'MIRRORED_POSITION_LAWS']

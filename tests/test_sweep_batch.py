@@ -119,3 +119,20 @@ def test_a_registered_metric_reaches_the_batched_rows():
     finally:
         METRICS.unregister('toy_sum_abs_z_error')
     assert batched.unbatched_metrics() == before
+
+
+def test_the_study_scripts_batched_metrics_are_the_scalar_ones_key_for_key():
+    """``flyer.fly_batch`` hands a study summary the metrics ``fly_scalar`` does: the same
+    keys in the same order (the run facts None, as a record without run meta gives them;
+    before, the batched dicts lacked them, so a summary reading one raised on that engine
+    only) and the same values but for the wall times (tolerance 0)."""
+    from quad_bringup import flyer, scenario
+
+    cases = [scenario.load([scenario.scenario_path('paper')],
+                           {'duration': 1.0, 'wind_start': 0.2, 'seed': s}) for s in (1, 2)]
+    timing = {'wall_time', 'real_time_factor'}
+    for params, got in zip(cases, flyer.fly_batch(cases)):
+        ref = flyer.fly_scalar(params)
+        assert list(got.metrics) == list(ref.metrics)
+        assert {k: v for k, v in got.metrics.items() if k not in timing} == \
+            {k: v for k, v in ref.metrics.items() if k not in timing}

@@ -30,21 +30,28 @@ def unbatched_metrics() -> tuple[str, ...]:
 
 
 def fly(cases: Sequence[Params], *, record: bool = False) -> list[Any]:
-    """``quad_batch.engine.run`` of ``cases`` in mixed batches, each result's metrics
-    completed with ``unbatched_metrics`` (its record dropped again unless ``record``)."""
-    from quad_batch import engine
-
-    extra = unbatched_metrics()
-    results = engine.run(list(cases), record=record or bool(extra), mix=True)
-    if not extra:
-        return results
+    """``quad_batch.engine.run`` of ``cases`` in mixed batches, each result's metrics those
+    of ``fly_scalar`` (``compute_metrics`` of a no-ROS record): the same keys in the same
+    order, ``unbatched_metrics`` made from the record (dropped again unless ``record``) and
+    the run facts None, as a record without run meta gives them."""
     from quad_analysis.metrics import METRICS, RunContext, flatten
+    from quad_batch import engine
+    from quad_batch.metrics import RUN_FACTS
 
     from . import scenario
+    extra = unbatched_metrics()
+    results = engine.run(list(cases), record=record or bool(extra), mix=True)
+    names = METRICS.names()
     for params, res in zip(cases, results):
-        if res.error is None and res.record is not None:
-            ctx = RunContext(res.record, scenario.flat(params))
-            res.metrics.update(flatten({n: METRICS.entry(n).factory(ctx) for n in extra}))
+        if res.error is None:
+            got = dict(res.metrics)
+            if extra and res.record is not None:
+                ctx = RunContext(res.record, scenario.flat(params))
+                got.update(flatten({n: METRICS.entry(n).factory(ctx) for n in extra}))
+            res.metrics = {k: v for n in names
+                           for k, v in (((n, None),) if n in RUN_FACTS else
+                                        ((k, got[k]) for k in got
+                                         if k == n or k.startswith(n + '.')))}
         if not record:
             res.record = None
     return results

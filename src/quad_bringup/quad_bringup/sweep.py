@@ -223,6 +223,10 @@ def _cell(v: Any) -> Any:
     return v
 
 
+#: Metrics that are facts of the run (the case's own columns, not the metrics').
+RUN_FACTS = ('scenario', 'seed', 'parameter_hash')
+
+
 def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
     """Fly one case; never raises: an exception becomes status 'error' with its reason."""
     from quad_analysis.metrics import compute_metrics, flatten
@@ -242,7 +246,7 @@ def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:
                                 'parameter_hash': phash})
         failure = rec.meta['run']['failure']
         metrics = flatten(compute_metrics(rec, scenario.flat(params)))
-        for k in ('scenario', 'seed', 'parameter_hash'):
+        for k in RUN_FACTS:
             metrics.pop(k, None)
         row.update({k: _cell(v) for k, v in metrics.items()})
         row['parameter_hash'] = phash
@@ -313,7 +317,9 @@ def run_batch_cases(cases: Sequence[Case | Mapping[str, Any]]) -> list[dict[str,
         if res.error is not None:
             row['failure'] = res.error
             continue
-        row.update({k: _cell(v) for k, v in res.metrics.items()})
+        # the run facts are the case's columns (run_case drops the metrics' too)
+        row.update({k: _cell(v) for k, v in res.metrics.items()
+                    if k not in RUN_FACTS})
         _status(row, res.failure)
     wall = (time.perf_counter() - start) / max(len(cases), 1)
     now = _dt.datetime.now(_dt.timezone.utc).isoformat()

@@ -463,8 +463,21 @@ def test_transient_local_rogues_reach_the_sinks_and_are_rejected(tmp_path, domai
 
 def test_a_transient_local_rogue_before_the_graph_starts_is_refused(tmp_path, domain_id):
     """A rogue with a history on the graph's topics before the graph starts (its stale step-0
-    messages would reach every sink that joins): the plant refuses to start beside a second
-    publisher of its input (exit 2, one line naming it); nothing is recorded."""
+    messages would reach every sink that joins).  What catches it depends on when DDS
+    discovery brings the rogue to the graph's participants, which no node controls (a
+    participant that existed before is found by its next announcement, seconds later on a
+    loaded machine).  Each outcome is loud or harmless, never a silently wrong run (12 runs
+    on this idle 2-core machine: 8, 2 and 2 of the three):
+
+    * found before the plant starts: the plant refuses to start beside a second publisher of
+      its input, exit 2, one line naming it; nothing is recorded;
+    * found by the sinks at step 0: they get two different step-0 messages and the run is
+      refused as incomplete, exit 1, one line naming the topic, the outputs marked
+      incomplete;
+    * found after step 0, or not during the run: its history is stale, the sinks reject and
+      count whatever reaches them, and the run is complete and bit-identical."""
+    from quad_recording.bag_reader import read_bag
+
     out = tmp_path / 'run'
     early = inject('flood', domain_id, '--before', '--count', '5', '--seconds', '60', *TL)
     try:
@@ -477,6 +490,17 @@ def test_a_transient_local_rogue_before_the_graph_starts_is_refused(tmp_path, do
             kill_recorded_children(out)
     finally:
         stop_tree(early)
-    assert code == 2, err
+    if code == 0:                                       # found late or not at all: stale
+        assert_same_run(out, SHORT)
+        rejected = read_bag(out / 'bag').meta['recorder']['rejected_steps']
+        assert set(rejected) <= {'/quad/control', '/quad/wind_velocity'}, rejected
+        assert all(set(r) == {'stale'} for r in rejected.values()), rejected
+        return
+    if code == 1:                                       # found by the sinks at step 0
+        assert re.search(r'/quad/(control|wind_velocity): two different messages for steps 0 '
+                         r'\(a second publisher\?\)', err), err
+        assert (out / launch.INCOMPLETE).exists() and not (out / 'metrics.json').exists()
+        return
+    assert code == 2, err                               # found before the start: refused
     assert re.match(r'launch\.py: error: \w+: domain \d+ already has .*/quad/injector', err), err
     assert not out.exists()

@@ -160,8 +160,8 @@ def groups(cases: Sequence[Params], batch_size: int | None = None, mix: bool = F
 def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None = None,
         mix: bool = False) -> list[CaseResult]:
     """Fly every case; results in the order of ``cases``.  A case the scalar loop would
-    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own; a
-    batch that raises for another reason makes its own cases errors, not the other batches'.
+    refuse (its cores raise when built, e.g. an unstable observer) is an error of its own, and
+    so is a case whose part raises mid-run (``_run_split``); the other cases fly.
     ``mix``: batches of different laws, sensors and drag terms (``group_key``), larger and
     so cheaper per case-step; the same floats either way."""
     results: list[CaseResult | None] = [None] * len(cases)
@@ -170,23 +170,29 @@ def run(cases: Sequence[Params], *, record: bool = False, batch_size: int | None
         try:
             batch = run_batch(group, record=record)
         except Exception:  # noqa: BLE001 - find the cases that raise, fly the others
-            try:
-                batch = _run_checked(group, record)
-            except Exception:  # noqa: BLE001 - raised mid-run: find the case, fly it alone
-                batch = [_run_alone(c, record) for c in group]
+            batch = _run_checked(group, record)
         for i, r in zip(idx, batch):
             results[i] = r
     return [r for r in results if r is not None]
 
 
-def _run_alone(case: Params, record: bool) -> CaseResult:
-    """One case as a batch of its own; what it raises (a part that fails mid-run, e.g. a
-    reference undefined after some time) is its error, as the scalar loop raises it."""
-    try:
-        return run_batch([case], record=record)[0]
-    except Exception as exc:  # noqa: BLE001 - recorded as the case's error
-        n = step_count(case['plant']['duration'], case['plant']['time_step'])
-        return CaseResult(None, describe(exc), n, 0)
+def _run_split(cases: Sequence[Params], record: bool, raised: bool = False
+               ) -> list[CaseResult]:
+    """``run_batch`` of cases whose cores build; a batch in which a part raises mid-run (a
+    user's reference undefined after some time, a law) is flown again in halves until the
+    case that raises is alone, so that its exception, as the scalar loop raises it, is its
+    error and the other cases fly (a case's floats do not depend on its batch).  One such
+    case costs about twice the batch, not a batch per case.  ``raised``: these cases just
+    raised together (split them at once)."""
+    if not (raised and len(cases) > 1):
+        try:
+            return run_batch(cases, record=record)
+        except Exception as exc:  # noqa: BLE001 - recorded as the case's error
+            if len(cases) == 1:
+                n = step_count(cases[0]['plant']['duration'], cases[0]['plant']['time_step'])
+                return [CaseResult(None, describe(exc), n, 0)]
+    half = len(cases) // 2
+    return _run_split(cases[:half], record) + _run_split(cases[half:], record)
 
 
 def _odometry_error(truth: Array, odometry: Array, k: int) -> str:
@@ -211,13 +217,15 @@ def _scalar_build_error(params: Params) -> str | None:
 
 
 def _run_checked(cases: Sequence[Params], record: bool) -> list[CaseResult]:
-    """``run_batch`` of the cases whose scalar cores build; the others are errors."""
+    """``_run_split`` of the cases whose scalar cores build; the others are errors."""
     n = step_count(cases[0]['plant']['duration'], cases[0]['plant']['time_step'])
     errors = [_scalar_build_error(c) for c in cases]
     good = [i for i, e in enumerate(errors) if e is None]
     out = [CaseResult(None, e, n, 0) if e is not None else None for e in errors]
     if good:
-        for i, r in zip(good, run_batch([cases[i] for i in good], record=record)):
+        # all of them built: the batch raised mid-run, so split it at once
+        flown = _run_split([cases[i] for i in good], record, raised=len(good) == len(cases))
+        for i, r in zip(good, flown):
             out[i] = r
     return [r for r in out if r is not None]
 

@@ -398,14 +398,21 @@ SIM_TIME_NODES = ('plant', 'wind', 'reference', 'position_controller', 'attitude
 def test_rogue_clocks_are_rejected_and_the_run_is_bit_identical(tmp_path, domain_id, mode):
     """A second process publishes /clock mid-run: sec = -1 (rclpy's own time source raised
     "Seconds value must not be negative" in every node, and the launcher exited 1), a huge
-    time, one half a second behind, one off the step grid and one with nanosec >= 1e9, three
+    time, one half a second behind, one off the step grid and one with nanosec >= 1e9, ten
     rounds.  Every node rejects each kind, logs it with the topic and keeps running; the run
-    ends with exit 0 and the record is the undisturbed one bit for bit."""
+    ends with exit 0 and the record is the undisturbed one bit for bit.
+
+    A node takes /clock best effort at depth 1 (rclpy's time-source QoS: only the newest time
+    matters), so a rogue message is lost when the graph's next /clock arrives before the node
+    took it, 5 ms later at twice real time.  On a loaded machine that happens often (CI once
+    saw one node miss all three negatives of three rounds), so the test sends ten rounds at
+    real time, 20 ms between messages: each kind has ten chances to reach every node."""
     out = tmp_path / 'run'
+    rounds = 10
     r_out, r_err, code, _, err = launch_beside_rogue(
-        [*SHORT_ARGS, '--real-time-factor', '2', *mode], out, domain_id,
-        ['clock', '--after', '1.0', '--count', '3', '--subscribers', '8'])
-    assert r_out.strip() == f'sent {3 * len(CLOCK_REASONS)}', (r_out, r_err)
+        [*SHORT_ARGS, '--real-time-factor', '1', *mode], out, domain_id,
+        ['clock', '--after', '1.0', '--count', str(rounds), '--subscribers', '8'])
+    assert r_out.strip() == f'sent {rounds * len(CLOCK_REASONS)}', (r_out, r_err)
     assert code == 0, err
     assert 'Traceback' not in err and 'must not be negative' not in err, err
     assert_same_run(out, SHORT)

@@ -43,14 +43,17 @@ demo: setup
 	$(PY) ros2_ws/launch.py --scenario paper --seed $(SEED) --out $(DEMO_OUT)
 	$(VENV)/bin/quad-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
 
-# two workers (pytest-xdist), each test file on one of them (its module fixtures built once);
-# conftest.py gives each worker its own ROS domains
-TEST_WORKERS ?= 2
+# TEST_WORKERS=2: two pytest-xdist workers, each test file on one of them (conftest.py gives
+# each worker its own ROS domains): about half the time, but the graph tests then share the
+# cores with the other worker and some of their timing races show (docs/reproducibility.md),
+# so the default, and CI, run one at a time
+TEST_WORKERS ?= 1
+PYTEST_WORKERS = $(if $(filter 1,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadfile)
 test: setup
-	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+	$(PY) -m pytest -q $(PYTEST_WORKERS)
 
 test-fast: setup
-	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not ros and not slow"
+	$(PY) -m pytest -q $(PYTEST_WORKERS) -m "not ros and not slow"
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -90,6 +90,7 @@ from quad_analysis.study import (
     report,
     write_part,
 )
+from quad_batch.metrics import RUN_FACTS  # facts of the run: the case's own columns
 from quad_common import exit_codes
 from quad_common.failures import describe
 
@@ -221,10 +222,6 @@ def _cell(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
     return v
-
-
-#: Metrics that are facts of the run (the case's own columns, not the metrics').
-RUN_FACTS = ('scenario', 'seed', 'parameter_hash')
 
 
 def run_case(case: Case | Mapping[str, Any]) -> dict[str, Any]:

@@ -84,8 +84,10 @@ NAME_WAIT = 2.0
 #: (a second copy of a node exits on the claims well within this).
 COPY_WAIT = 10.0
 #: How long a node that joined a run under way waits before it says so (s, wall time): a
-#: claim of an earlier copy of it, which names that copy instead, arrives within this.
-JOIN_SETTLE = 1.0
+#: claim of an earlier copy of it, which names that copy instead, arrives within this (the
+#: claim comes once DDS discovery has found the copy's participant: under two test workers
+#: CI once saw it come more than 1 s after the /clock history).
+JOIN_SETTLE = 3.0
 
 
 def message_class(type_name: str) -> type:

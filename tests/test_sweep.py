@@ -80,6 +80,31 @@ def test_sweep_equals_one_by_one(small_table):
     assert (a != b).all()
 
 
+def test_a_set_stop_event_ends_the_sweep_between_batches(client, tmp_path):
+    """quad-sweep's Ctrl-C only sets ``stop``; the sweep raises KeyboardInterrupt at its next
+    safe point (the interrupt never lands inside dask's code, where it once could hang the
+    shutdown), with every finished row written and none of the rest run."""
+    import threading
+
+    out = tmp_path / 'stop.parquet'
+    cases = small_cases()
+    stop = threading.Event()
+
+    def stop_after_one(done, total, rows):
+        stop.set()
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run_sweep(cases, out, client=client, engine='scalar', batch_progress=stop_after_one,
+                        stop=stop)
+    parts = list(study.parts_dir(out).glob('*.json'))
+    # the batches finished when the first is taken are written; the 8 cases take longer
+    # than one poll, so the sweep stops before the end
+    assert 1 <= len(parts) < len(cases), len(parts)
+    assert not out.exists()                      # not merged: a re-run does the rest
+    again = sweep.run_sweep(cases, out, client=client, engine='scalar')
+    assert again['skipped'] == len(parts) and again['ran'] == len(cases) - len(parts)
+
+
 def test_interrupted_sweep_resumes_without_redoing(client, tmp_path):
     out = tmp_path / 'resume.parquet'
     cases = small_cases()

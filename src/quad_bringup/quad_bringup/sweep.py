@@ -393,17 +393,39 @@ def _cluster(scheduler: str | None, workers: int | None):
     try:
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=':0',  # a free port (None still binds 8787)
-                               silence_logs=logging.ERROR)
+                               # a worker logs an ERROR when the scheduler closes
+                               # before it (a Ctrl-C with a batch running); a task's own
+                               # error reaches the table through its future instead
+                               silence_logs=logging.CRITICAL)
     finally:
         if main:
             signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
 
 
+#: Seconds between two looks at the ``stop`` event while no batch finishes.
+STOP_POLL = 0.05
+
+
+def _finished(pending, stop: threading.Event | None) -> Iterable[Any]:
+    """The futures of ``pending`` (a dask ``as_completed``) as they finish; KeyboardInterrupt
+    here, and only here, once ``stop`` is set."""
+    while True:
+        if stop is not None and stop.is_set():
+            raise KeyboardInterrupt
+        ready = pending.next_batch(block=False)
+        if ready:
+            yield from ready
+        elif pending.is_empty():
+            return
+        else:
+            time.sleep(STOP_POLL)
+
+
 def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None = None,
               workers: int | None = None, client=None, retry_errors: bool = False,
               progress=None, engine: str = 'batch', batch_size: int | None = None,
-              batch_progress=None) -> dict[str, Any]:
+              batch_progress=None, stop: threading.Event | None = None) -> dict[str, Any]:
     """Run the cases not yet in ``out`` and merge; returns counts and the run id.
 
     ``client``: an existing ``dask.distributed.Client`` (else one is made from ``scheduler``
@@ -411,6 +433,10 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
     batch of ``batch_size`` cases, ``batch_size_for`` if None; ``quad_batch``) or 'scalar'
     (one task per case, ``loop.run``).  ``progress(done, total, row)`` is called after each
     finished case, ``batch_progress(done, total, rows)`` after each finished batch.
+    ``stop``: once set, the sweep raises KeyboardInterrupt at its next safe point (between
+    two finished batches, every finished row written) and shuts its cluster down; quad-sweep's
+    Ctrl-C sets it, so the interrupt never lands inside dask's own code (a KeyboardInterrupt
+    there, e.g. between a lock's acquire and its release, can hang the shutdown).
     """
     if engine not in ('batch', 'scalar'):
         raise ValueError(f"engine must be 'batch' or 'scalar', got {engine!r}")
@@ -440,6 +466,7 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
         cluster = None
         if own:
             client, cluster = _cluster(scheduler, workers)
+        futures: list = []
         try:
             if engine == 'batch':
                 n_workers = len(client.scheduler_info().get('workers', {})) or workers or 1
@@ -458,7 +485,7 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
                 futures = client.map(run_case, [asdict(c) for c in todo], pure=False)
             by_future = dict(zip(futures, groups))
             batches_done = 0
-            for fut in as_completed(futures):
+            for fut in _finished(as_completed(futures), stop):
                 group = by_future[fut]
                 try:
                     result = fut.result()
@@ -481,6 +508,8 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
                     batch_progress(batches_done, len(groups), rows)
                 fut.release()
         finally:
+            if not own:           # the caller's cluster: what this sweep left running stops
+                client.cancel([f for f in futures if not f.done()])
             if own:
                 client.close()
                 if cluster is not None:
@@ -575,14 +604,16 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _first_interrupt_only(signum: int, frame: Any) -> None:  # noqa: ARG001
-    """SIGINT: a KeyboardInterrupt the first time; later ones (while the cluster shuts
-    down) are ignored, so a second Ctrl-C cannot cut the clean-up short with a traceback.
-    The cluster's own logging is switched off too: the interrupted wait and the shutdown make
+def _stop_on_interrupt(stop: threading.Event):
+    """A SIGINT handler that sets ``stop`` (``run_sweep`` then stops at its next safe point)
+    and ignores the later ones, so a second Ctrl-C cannot cut the clean-up short.  The
+    cluster's own logging is switched off too: the shutdown with a batch still running makes
     dask and tornado log errors that say nothing to the user."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    logging.disable(logging.CRITICAL)
-    raise KeyboardInterrupt
+    def handler(signum: int, frame: Any) -> None:  # noqa: ARG001
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        logging.disable(logging.CRITICAL)
+        stop.set()
+    return handler
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -651,12 +682,13 @@ def main(argv: Sequence[str] | None = None) -> int:
               f'{row["status"]}' + (f' ({row["failure"]})' if row.get('failure') else ''),
               flush=True)
 
-    previous = signal.signal(signal.SIGINT, _first_interrupt_only)
+    stop = threading.Event()
+    previous = signal.signal(signal.SIGINT, _stop_on_interrupt(stop))
     try:
         summary = run_sweep(cases, args.out, scheduler=args.scheduler, workers=args.workers,
                             retry_errors=args.retry_errors, progress=progress,
                             engine=args.engine, batch_size=args.batch_size,
-                            batch_progress=batch_progress)
+                            batch_progress=batch_progress, stop=stop)
     except KeyboardInterrupt:
         signal.signal(signal.SIGINT, signal.SIG_IGN)   # the cluster is stopped already
         kept = len(list(parts_dir(args.out).glob('*.json'))) \

@@ -43,12 +43,11 @@ demo: setup
 	$(PY) ros2_ws/launch.py --scenario paper --seed $(SEED) --out $(DEMO_OUT)
 	$(VENV)/bin/quad-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
 
-# TEST_WORKERS=2: two pytest-xdist workers, each test file on one of them (conftest.py gives
-# each worker its own ROS domains): about half the time, but the graph tests then share the
-# cores with the other worker and some of their timing races show (docs/reproducibility.md),
-# so the default, and CI, run one at a time
-TEST_WORKERS ?= 1
-PYTEST_WORKERS = $(if $(filter 1,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadfile)
+# two pytest-xdist workers (conftest.py gives each its own ROS domains): the tests whose
+# outcome depends on timing (conftest.TIMING_FILES) run one at a time on one worker, the
+# rest on whichever is free; TEST_WORKERS=1 runs everything one at a time
+TEST_WORKERS ?= 2
+PYTEST_WORKERS = $(if $(filter 1,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadgroup)
 test: setup
 	$(PY) -m pytest -q $(PYTEST_WORKERS)
 

@@ -33,6 +33,52 @@ DOMAIN_BASE = int(os.environ.get('QUAD_TEST_DOMAIN_BASE', '10')) + _WORKER * DOM
 os.environ['QUAD_TEST_DOMAIN_BASE'] = str(DOMAIN_BASE)
 _DOMAINS = itertools.count()
 
+#: Tests whose outcome depends on wall-clock timing (DDS discovery order, signals and process
+#: deaths, real-time pacing, start-up and input timeouts): a file, or ``file::test`` for
+#: part of one.  Under two xdist workers (``--dist loadgroup``) they all run on one worker,
+#: one at a time, so two of them never load the machine together; every other test
+#: (lockstep graphs included: their floats do not depend on timing) goes to whichever worker
+#: is free.
+TIMING_TESTS = frozenset({
+    'src/quad_recording/test/test_recorder.py',
+    'src/quad_recording/test/test_tf_and_qos.py',
+    'src/quad_viz/test/test_visualizer_node.py',
+    'tests/test_bag_integrity.py',
+    'tests/test_dds_localhost.py',
+    'tests/test_faults.py',
+    'tests/test_free_running.py',
+    'tests/test_full_disk.py',
+    'tests/test_graph.py',
+    'tests/test_launcher_faults.py',
+    'tests/test_live_tf.py',
+    # test_own_node.py but its README commands (three lockstep runs of the paper scenario)
+    'tests/test_own_node.py::test_a_timer_driven_controller_hovers_the_free_running_plant',
+    'tests/test_own_node.py::test_gains_change_at_run_time_from_the_next_step_and_constants_stay',
+    'tests/test_own_node.py::test_a_node_started_alone_gives_up_after_its_startup_timeout',
+    'tests/test_own_node.py::test_two_copies_of_one_node_started_together_leave_exactly_one',
+    'tests/test_own_node.py::test_a_timer_driven_replacement_is_told_to_run_free',
+    'tests/test_own_node.py::test_a_node_restarted_mid_run_is_refused_in_one_line',
+    'tests/test_plant_wind_nodes.py',
+    'tests/test_remapped_recording.py',
+    'tests/test_robustness.py',
+    'tests/test_sim_clock.py',
+    'tests/test_sweep.py',
+})
+
+
+def is_timing(path: str, function: str) -> bool:
+    """Whether the test ``function`` of ``path`` (relative to the repository) is in
+    ``TIMING_TESTS``."""
+    return path in TIMING_TESTS or f'{path}::{function}' in TIMING_TESTS
+
+
+def pytest_collection_modifyitems(config, items):
+    """Put the tests of ``TIMING_TESTS`` in one xdist group (see there)."""
+    root = config.rootpath
+    for item in items:
+        if is_timing(item.path.relative_to(root).as_posix(), item.originalname):
+            item.add_marker(pytest.mark.xdist_group('timing'))
+
 
 @pytest.fixture
 def domain_id() -> int:

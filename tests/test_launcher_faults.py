@@ -611,7 +611,8 @@ def test_sigkill_of_the_launcher_takes_every_node_down_within_2_s(tmp_path, doma
     proc.kill()
     proc.wait(timeout=10)
     left, took = wait_gone(list(pids.values()), timeout=10.0)
-    assert not left, f'orphans after SIGKILL of the launcher: {left}'
+    names = {pid: name for name, pid in pids.items()}
+    assert not left, f'orphans after SIGKILL of the launcher: {[names[p] for p in left]}'
     # PR_SET_PDEATHSIG delivers SIGTERM at once; each node then shuts down (bag closed)
     assert took < 2.0, f'{took:.2f} s for every node to exit'
     print(f'every node gone {took:.2f} s after SIGKILL of the launcher')

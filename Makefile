@@ -44,7 +44,7 @@ demo: setup
 	$(VENV)/bin/quad-analyze $(DEMO_OUT)/bag --out $(DEMO_OUT)/analysis
 
 # two pytest-xdist workers (conftest.py gives each its own ROS domains): the tests whose
-# outcome depends on timing (conftest.TIMING_FILES) run one at a time on one worker, the
+# outcome depends on timing (conftest.TIMING_TESTS) run one at a time on one worker, the
 # rest on whichever is free; TEST_WORKERS=1 runs everything one at a time
 TEST_WORKERS ?= 2
 PYTEST_WORKERS = $(if $(filter 1,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadgroup)

@@ -82,8 +82,8 @@ def test_sweep_equals_one_by_one(small_table):
 
 def test_a_set_stop_event_ends_the_sweep_between_batches(client, tmp_path):
     """quad-sweep's Ctrl-C only sets ``stop``; the sweep raises KeyboardInterrupt at its next
-    safe point (the interrupt never lands inside dask's code, where it once could hang the
-    shutdown), with every finished row written and none of the rest run."""
+    safe point (the interrupt never lands inside dask's code), with every finished row
+    written and the rest left to a re-run."""
     import threading
 
     out = tmp_path / 'stop.parquet'

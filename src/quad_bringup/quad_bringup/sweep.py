@@ -435,8 +435,9 @@ def run_sweep(cases: Sequence[Case], out: str | Path, *, scheduler: str | None =
     finished case, ``batch_progress(done, total, rows)`` after each finished batch.
     ``stop``: once set, the sweep raises KeyboardInterrupt at its next safe point (between
     two finished batches, every finished row written) and shuts its cluster down; quad-sweep's
-    Ctrl-C sets it, so the interrupt never lands inside dask's own code (a KeyboardInterrupt
-    there, e.g. between a lock's acquire and its release, can hang the shutdown).
+    Ctrl-C sets it, so the interrupt never lands inside dask's own code, where an exception
+    at an arbitrary point may leave the client's state half changed (the suspected cause of
+    a shutdown that once hung in CI).
     """
     if engine not in ('batch', 'scalar'):
         raise ValueError(f"engine must be 'batch' or 'scalar', got {engine!r}")

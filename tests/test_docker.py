@@ -76,7 +76,7 @@ def test_the_image_runs_as_a_user_with_a_venv_and_rosdep():
     venv_reqs = (ROOT / 'docker' / 'requirements-venv.txt').read_text()
     pins = {line.split('>=')[0].split('[')[0]: line for line in
             (ROOT / 'requirements.txt').read_text().splitlines() if '>=' in line}
-    for name in ('rosbags', 'mcap', 'osqp', 'dask', 'pyarrow'):
+    for name in ('rosbags', 'mcap', 'osqp', 'numba', 'dask', 'pyarrow'):
         line = next(x for x in venv_reqs.splitlines() if x.startswith(name))
         assert line == pins[name], (line, pins[name])
 

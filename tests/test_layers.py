@@ -46,7 +46,7 @@ DECLARED_AS = {
 }
 #: Modules with no rosdep key: installed with pip (requirements.txt, the Dockerfile's venv);
 #: the package's setup.py must name them (install_requires or extras_require).
-PIP_ONLY = {'osqp': 'osqp', 'dask': 'dask', 'pyarrow': 'pyarrow'}
+PIP_ONLY = {'osqp': 'osqp', 'dask': 'dask', 'pyarrow': 'pyarrow', 'numba': 'numba'}
 
 
 def _imports(path: Path) -> set[str]:

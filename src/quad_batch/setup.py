@@ -12,7 +12,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['quad_common', 'quad_sim', 'quad_wind', 'quad_control'],
-    extras_require={'test': ['pytest']},
+    extras_require={'test': ['pytest'], 'kernels': ['numba>=0.68.1,<0.69']},
     zip_safe=True,
     maintainer='quad-eso-mpc maintainers',
     maintainer_email='maintainers@quad-eso-mpc.invalid',

@@ -12,6 +12,10 @@ drag, motor dynamics, slew limit) is a property of the whole batch here
 (``PlantStructure``): the engine groups cases by it, so every case computes exactly the terms
 its scalar plant computes, never an added ``+ 0.0``.  Numbers (vehicle constants, drag
 coefficients, time constants, limits) may differ between the cases of a batch.
+
+With numba importable, ``BatchPlant.step`` runs the fused kernel of ``plant_kernel`` instead
+(the same floats, bit for bit; ``kernels.kernels_enabled`` is the switch,
+``QUAD_BATCH_KERNELS=0`` keeps the numpy code below).
 """
 from __future__ import annotations
 
@@ -23,6 +27,8 @@ import numpy as np
 
 from quad_common.rotations import quaternion_wxyz_from_euler
 from quad_sim.plant import PlantConfig, motor_response
+
+from . import kernels
 
 Array = np.ndarray
 
@@ -192,6 +198,11 @@ class BatchPlant:
         with np.errstate(divide='ignore'):
             self.decay_full = np.where(tau > 0.0, np.exp(-h / tau), 0.0)
             self.decay_half = np.where(tau > 0.0, np.exp(-(0.5 * h) / tau), 0.0)
+        #: ``plant_kernel`` when the compiled kernels are on (``kernels.kernels_enabled``),
+        #: else None (the numpy path); its (B, NC) per-case constants, packed from the arrays
+        #: above (the same floats)
+        self._kernel = kernels.plant_kernel()
+        self.kernel_constants = self._kernel.pack(self) if self._kernel is not None else None
         self.state = np.empty((13, self.n))
         self.rotor_speeds = np.empty((4, self.n))
         #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
@@ -406,7 +417,13 @@ class BatchPlant:
              integrate: bool = True) -> None:
         """Apply ``control`` (U1..U4) and ``wind`` (3, B) over one step (RK4), writing the
         step's wind wrench (6, B) and rotor row (5, B: speeds, saturated); with
-        ``integrate`` False only report (the last step, ``Plant.apply``)."""
+        ``integrate`` False only report (the last step, ``Plant.apply``).  With the kernel
+        (``kernels.kernels_enabled``) ``state`` and ``rotor_speeds`` are updated in place;
+        the numpy path makes a new ``state`` array."""
+        if self._kernel is not None:
+            self._rotation = None
+            self._kernel.step(self, control, wind, wrench, rotors, integrate)
+            return
         w_sq, saturated = self._inverse(control)
         rotors[4] = saturated
         s0 = self.state

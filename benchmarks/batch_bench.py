@@ -2,19 +2,28 @@
 
 Modes (each a pair: scalar, batch):
 
-* ``scaling``: wall time per case-step of ``quad_batch.engine.run`` at B = 1, 16, 256, 1024,
-  4096 (the paper scenario shortened to ``--duration`` s, turbulence over the whole run,
-  VIO sensor, drag) for ``--controller``, and of ``quad_bringup.loop.run`` on the same
-  case; peak memory per case (tracemalloc peak of a second, untimed run, over B).
+* ``scaling``: wall time (and the process's CPU time, steadier on a shared machine) per
+  case-step of ``quad_batch.engine.run`` at B = 1, 16, 256, 1024, 4096 (the paper scenario
+  shortened to ``--duration`` s, turbulence over the whole run, VIO sensor, drag) for
+  ``--controller``, and of ``quad_bringup.loop.run`` on the same case; peak memory per case
+  (tracemalloc peak of a second, untimed run, over B).
   ``--engine-only``: the laws replaced by a fixed hover command (a batched law registered
   here), so the row shows the engine's own cost (plant, wind, sensor, references, observers,
   metrics).
 * ``grid``: the 960-case grid of issue 24 (eso_mpc, pid, se3, indi x W20 {5, 10} x sensors
   {none, vio} x aero {paper, drag} x ``--seeds`` seeds) through quad-sweep with ``--engine
-  scalar`` and ``--engine batch`` on ``--workers`` workers: wall times and speed-up.
+  scalar`` and ``--engine batch`` on ``--workers`` workers: wall times (and CPU times of
+  the process and its workers) and speed-up.
 * ``profile``: one batch of the first ``--sizes`` entry, timed, then again under cProfile;
   prints the quad_batch functions by cumulative time (docs/performance.md, "Where the time
   goes at B = 1024").
+
+``--kernels on,off`` (every mode; default ``on``): fly the batch engine with quad_batch's
+compiled kernels (numba) and without them (``QUAD_BATCH_KERNELS=0``), in that order, in one
+run; each row says which (``kernels``: what ``quad_batch.kernels.kernels_enabled()`` gave).
+A list like ``on,off,on,off`` interleaves repeats.  The sweep's worker processes inherit
+the setting (a new LocalCluster per sweep).  ``--no-memory``: scaling without the untimed
+tracemalloc run.
 
 Usage::
 
@@ -24,14 +33,20 @@ Usage::
     .venv/bin/python benchmarks/batch_bench.py grid --engines batch --batches-per-worker 1
     .venv/bin/python benchmarks/batch_bench.py profile --controller eso_mpc --sizes 1024 \
         --duration 40
+    .venv/bin/python benchmarks/batch_bench.py scaling --controller eso_mpc --sizes 1024 \
+        --duration 20 --kernels on,off,on,off --no-memory
+    .venv/bin/python benchmarks/batch_bench.py grid --engines batch --kernels on,off
 
 Writes a JSON line per measurement to stdout (and ``--out FILE``).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import json
+import os
+import resource
 import tempfile
 import time
 import tracemalloc
@@ -39,6 +54,25 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+
+@contextlib.contextmanager
+def _kernels(on: bool):
+    """quad_batch's compiled kernels on or off (``QUAD_BATCH_KERNELS``) inside the block;
+    yields whether they are in use."""
+    from quad_batch import kernels
+    old = os.environ.get(kernels.ENV)
+    if on:
+        os.environ.pop(kernels.ENV, None)
+    else:
+        os.environ[kernels.ENV] = '0'
+    try:
+        yield kernels.kernels_enabled()
+    finally:
+        if old is None:
+            os.environ.pop(kernels.ENV, None)
+        else:
+            os.environ[kernels.ENV] = old
 
 
 def _params(controller: str, seed: int, duration: float) -> Any:
@@ -94,21 +128,35 @@ def scaling(args) -> list[dict[str, Any]]:
     for b in args.sizes:
         cases = [_params(args.controller, s, args.duration) for s in range(1, min(b, 64) + 1)]
         cases = [cases[i % len(cases)] for i in range(b)]   # the same cases repeated
-        t = time.perf_counter()
-        engine.run(cases)
-        wall = time.perf_counter() - t
-        # memory in a second run (tracemalloc slows every allocation, so not timed)
-        tracemalloc.start()
-        engine.run(cases)
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        row = {'mode': 'scaling', 'engine': 'batch', 'controller': args.controller,
-               'engine_only': args.engine_only, 'B': b, 'steps': n,
-               'us_per_case_step': wall / (b * n) * 1e6,
-               'peak_bytes_per_case': peak / b}
-        out.append(row)
-        print(json.dumps(row), flush=True)
+        for on in args.kernels:
+            with _kernels(on) as used:
+                engine.run(cases[:16], record=False)  # numba's load outside the timing
+                t, cpu = time.perf_counter(), time.process_time()
+                engine.run(cases)
+                wall, cpu = time.perf_counter() - t, time.process_time() - cpu
+                peak = None
+                if args.memory:
+                    # memory in a second run (tracemalloc slows every allocation: not timed)
+                    tracemalloc.start()
+                    engine.run(cases)
+                    peak = tracemalloc.get_traced_memory()[1] / b
+                    tracemalloc.stop()
+            row = {'mode': 'scaling', 'engine': 'batch', 'controller': args.controller,
+                   'engine_only': args.engine_only, 'kernels': used, 'B': b, 'steps': n,
+                   'us_per_case_step': wall / (b * n) * 1e6,
+                   'cpu_us_per_case_step': cpu / (b * n) * 1e6,
+                   'peak_bytes_per_case': peak, 'load': os.getloadavg()[0]}
+            out.append(row)
+            print(json.dumps(row), flush=True)
     return out
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished children (the sweep's workers, once
+    its cluster has closed)."""
+    own, children = (resource.getrusage(w) for w in (resource.RUSAGE_SELF,
+                                                     resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def grid(args) -> list[dict[str, Any]]:
@@ -121,20 +169,26 @@ def grid(args) -> list[dict[str, Any]]:
     if args.batches_per_worker:    # the automatic batch size with another spread (a probe)
         sweep.batch_size_for = functools.partial(sweep.batch_size_for,
                                                  batches_per_worker=args.batches_per_worker)
-    for name in args.engines:
-        with tempfile.TemporaryDirectory() as tmp:
-            t = time.perf_counter()
+    runs = [(name, on) for name in args.engines
+            for on in (args.kernels if name == 'batch' else (True,))]
+    for name, on in runs:
+        with _kernels(on) as used, tempfile.TemporaryDirectory() as tmp:
+            t, cpu = time.perf_counter(), _cpu()
             s = sweep.run_sweep(cases, Path(tmp) / 'grid.parquet', workers=args.workers,
                                 engine=name)
-            walls[name] = time.perf_counter() - t
-        row = {'mode': 'grid', 'engine': name, 'cases': len(cases), 'workers': args.workers,
-               'batches_per_worker': args.batches_per_worker,
-               'wall_time': walls[name], 'not_ok': s['not_ok'],
-               'batches': s.get('batches'), 'batch_size': s.get('batch_size')}
+            wall, cpu = time.perf_counter() - t, _cpu() - cpu
+        walls[name if on else f'{name}-numpy'] = wall
+        row = {'mode': 'grid', 'engine': name, 'kernels': used, 'cases': len(cases),
+               'workers': args.workers, 'batches_per_worker': args.batches_per_worker,
+               'wall_time': wall, 'cpu_time': cpu, 'not_ok': s['not_ok'],
+               'batches': s.get('batches'), 'batch_size': s.get('batch_size'),
+               'load': os.getloadavg()[0]}
         out.append(row)
         print(json.dumps(row), flush=True)
-    if len(walls) == 2:
+    if 'scalar' in walls and 'batch' in walls:
         out.append({'mode': 'grid', 'speedup': walls['scalar'] / walls['batch']})
+    if 'batch' in walls and 'batch-numpy' in walls:
+        out.append({'mode': 'grid', 'kernel_speedup': walls['batch-numpy'] / walls['batch']})
     return out
 
 
@@ -148,17 +202,22 @@ def profile(args) -> list[dict[str, Any]]:
     n = round(args.duration / base['plant']['time_step']) + 1
     cases = [_params(args.controller, s, args.duration) for s in range(1, min(b, 64) + 1)]
     cases = [cases[i % len(cases)] for i in range(b)]
-    engine.run(cases[:16])                  # imports and caches outside the timing
-    t = time.perf_counter()
-    engine.run(cases)
-    wall = time.perf_counter() - t
-    prof = cProfile.Profile()
-    prof.runcall(engine.run, cases)
-    stats = pstats.Stats(prof)
-    stats.sort_stats('cumulative').print_stats('quad_batch', 40)
-    return [{'mode': 'profile', 'controller': args.controller, 'B': b, 'steps': n,
-             'us_per_case_step': wall / (b * n) * 1e6,
-             'profiled_s': stats.total_tt}]
+    out = []
+    for on in args.kernels:
+        with _kernels(on) as used:
+            engine.run(cases[:16])                  # imports and caches outside the timing
+            t = time.perf_counter()
+            engine.run(cases)
+            wall = time.perf_counter() - t
+            prof = cProfile.Profile()
+            prof.runcall(engine.run, cases)
+        stats = pstats.Stats(prof)
+        print(f'--- kernels {used}')
+        stats.sort_stats('cumulative').print_stats('quad_batch', 40)
+        out.append({'mode': 'profile', 'controller': args.controller, 'kernels': used, 'B': b,
+                    'steps': n, 'us_per_case_step': wall / (b * n) * 1e6,
+                    'profiled_s': stats.total_tt, 'load': os.getloadavg()[0]})
+    return out
 
 
 def main(argv=None) -> int:
@@ -175,8 +234,14 @@ def main(argv=None) -> int:
     ap.add_argument('--batches-per-worker', type=int, default=None,
                     help='grid: batches per worker of the automatic batch size (default: '
                          "quad-sweep's)")
+    ap.add_argument('--kernels', default='on',
+                    help="the batch engine with quad_batch's compiled kernels and/or without "
+                         "(QUAD_BATCH_KERNELS=0), in this order: 'on', 'off', 'on,off', ...")
+    ap.add_argument('--no-memory', dest='memory', action='store_false',
+                    help='scaling: skip the untimed tracemalloc run')
     ap.add_argument('--out', type=Path, default=None)
     args = ap.parse_args(argv)
+    args.kernels = [{'on': True, 'off': False}[k] for k in args.kernels.split(',')]
     args.sizes = [int(s) for s in args.sizes.split(',')]
     args.engines = args.engines.split(',')
     from quad_bringup.study_grid import CONTROLLERS

@@ -214,3 +214,24 @@ def test_kernels_compile_without_fastmath_or_parallel():
         assert not opts.get('fastmath'), f
         assert not opts.get('parallel'), f
         assert opts.get('error_model') == 'numpy', f
+
+
+def test_without_numba_the_numpy_path(monkeypatch):
+    """numba not importable: ``kernels_enabled()`` is False and BatchPlant steps with numpy."""
+    import sys
+
+    import quad_batch
+    monkeypatch.setitem(sys.modules, 'numba', None)       # import numba raises ImportError
+    monkeypatch.delitem(sys.modules, 'quad_batch.plant_kernel', raising=False)
+    monkeypatch.delattr(quad_batch, 'plant_kernel', raising=False)
+    kernels._plant_kernel.cache_clear()
+    try:
+        assert not kernels.kernels_enabled()
+        plant = BatchPlant(plant_configs([node_parameters('plant', {})] * 2))
+        assert plant.kernel_constants is None
+        wrench, rotors = np.empty((6, 2)), np.empty((5, 2))
+        plant.step(tuple(np.full(2, v) for v in (12.0, 0.0, 0.0, 0.0)), np.zeros((3, 2)),
+                   wrench, rotors)
+        assert np.isfinite(plant.state).all()
+    finally:
+        kernels._plant_kernel.cache_clear()

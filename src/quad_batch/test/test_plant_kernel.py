@@ -24,14 +24,14 @@ elements.  Nothing reads a NaN's bits: a non-finite state fails its case either 
 """
 from __future__ import annotations
 
+# numba is a requirement (requirements.txt): without it these tests fail, they do not skip
+import numba
 import numpy as np
 import pytest
 
 from quad_batch import kernels
 from quad_batch.plant import BatchPlant, plant_configs
 from quad_common.graph import node_parameters
-
-numba = pytest.importorskip('numba')
 
 B = 64
 DURATION = 3.0

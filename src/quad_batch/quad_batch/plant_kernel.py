@@ -42,6 +42,7 @@ from numba import njit
 if TYPE_CHECKING:   # pragma: no cover
     from .plant import BatchPlant
 
+
 def _jit(inline: Literal['never', 'always'] = 'never') -> Callable[[Callable], Callable]:
     """``njit(cache=True, error_model='numpy', inline=inline)`` (no fastmath, no parallel);
     without the cache if numba finds no writable place for it (numba raises RuntimeError
@@ -263,11 +264,10 @@ def _sum(s, a, b, c, d, sixth):
 
 @_jit()
 def plant_step(S, W, U1, U2, U3, U4, wind, wrench, rotors, C, h, motor_dynamics, rotor_aero,
-         slew_limit, integrate):
+               slew_limit, integrate):
     """``BatchPlant.step`` for every case: S (13, B) and W (4, B) updated in place (when
     ``integrate``), wrench (6, B) and rotors (5, B) written; U1..U4 the (B,) controls (the
-    rows of ``ControlInput``), wind (3, B);
-    C the (B, NC) constants of ``pack``."""
+    rows of ``ControlInput``), wind (3, B); C the (B, NC) constants of ``pack``."""
     n = S.shape[1]
     half = 0.5 * h
     sixth = h / 6.0
@@ -376,8 +376,6 @@ def plant_step(S, W, U1, U2, U3, U4, wind, wrench, rotors, C, h, motor_dynamics,
         if norm > 0.0:
             n6, n7, n8, n9 = n6 / norm, n7 / norm, n8 / norm, n9 / norm
         S[6, i], S[7, i], S[8, i], S[9, i] = n6, n7, n8, n9
-
-
 
 
 def _row(x: Any, n: int) -> np.ndarray:

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 
 from numba import njit
-from numba_plant import (
+
+from quad_batch.plant_kernel import (
     ARM,
     CX,
     CY,
@@ -50,7 +51,6 @@ from numba_plant import (
     W_MAX_SQ,
     _sum,
 )
-
 from quad_common import rotations
 from quad_sim import aerodynamics, mixer, plant
 

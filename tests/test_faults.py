@@ -372,9 +372,10 @@ def test_a_sink_that_matches_after_the_publishers_started_still_gets_every_step(
     executor = make_executor(context=ctx)
     executor.add_node(collector)
     try:
-        # about 0.2 s as a rule; 30 s because a sample lost on the way (a clean-clone CI run
-        # on two workers once ended 10 s with steps 27-29 of one topic missing) comes again
-        # only on the writer's next heartbeat, and the claim is that every step arrives
+        # about 0.2 s as a rule; 30 s because a clean-clone CI run on two workers once ended
+        # 10 s with steps 27-29 of one topic missing (presumably lost on the way, and a
+        # reliable writer sends them again only after a heartbeat): the claim is that every
+        # step arrives, not how soon
         deadline = time.monotonic() + 30.0
         while not collector.complete and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)

@@ -72,12 +72,22 @@ def is_timing(path: str, function: str) -> bool:
     return path in TIMING_TESTS or f'{path}::{function}' in TIMING_TESTS
 
 
+#: How often a timing test that fails is run again (pytest-rerunfailures).  Each clean-clone
+#: CI run of the suite has met about one timing race, each time in another test (discovery,
+#: DDS resends, signals under load; docs/reproducibility.md lists them).  A rerun keeps such a
+#: race from failing the whole suite, while a test that fails twice still fails it, and
+#: pytest's summary line counts every rerun ("N rerun"), each one a race to look at.
+TIMING_RERUNS = 1
+
+
 def pytest_collection_modifyitems(config, items):
-    """Put the tests of ``TIMING_TESTS`` in one xdist group (see there)."""
+    """Put the tests of ``TIMING_TESTS`` in one xdist group (see there), each with
+    ``TIMING_RERUNS`` reruns."""
     root = config.rootpath
     for item in items:
         if is_timing(item.path.relative_to(root).as_posix(), item.originalname):
             item.add_marker(pytest.mark.xdist_group('timing'))
+            item.add_marker(pytest.mark.flaky(reruns=TIMING_RERUNS))
 
 
 @pytest.fixture

@@ -49,10 +49,10 @@ demo: setup
 TEST_WORKERS ?= 2
 PYTEST_WORKERS = $(if $(filter 1,$(TEST_WORKERS)),,-n $(TEST_WORKERS) --dist loadgroup)
 test: setup
-	$(PY) -m pytest -q $(PYTEST_WORKERS)
+	$(PY) -m pytest -q -rfER $(PYTEST_WORKERS)
 
 test-fast: setup
-	$(PY) -m pytest -q $(PYTEST_WORKERS) -m "not ros and not slow"
+	$(PY) -m pytest -q -rfER $(PYTEST_WORKERS) -m "not ros and not slow"
 
 lint: setup
 	$(VENV)/bin/ruff check .

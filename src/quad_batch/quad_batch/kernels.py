@@ -1,14 +1,16 @@
 """The one switch for quad_batch's compiled kernels (numba).
 
 ``kernels_enabled()`` is True when numba can be imported and the environment variable
-``QUAD_BATCH_KERNELS`` is not ``0`` (nor ``off`` / ``false`` / ``no``); then ``BatchPlant.step``
-runs the fused kernel of ``plant_kernel`` (the same floats, bit for bit), else its numpy
-path.  The variable is read each time a ``BatchPlant`` is made, so a process (or a test)
-can switch between batches; the import of numba is tried once per process.
+``QUAD_BATCH_KERNELS`` is not ``0`` (nor ``off`` / ``false`` / ``no``).  Then each batched part
+that has a kernel module (``KERNEL_MODULES``: ``plant_kernel`` for ``BatchPlant.step``, ...)
+runs it (the same floats as its numpy path, bit for bit), else its numpy path.  A part asks
+``kernel(name)`` when it is made, so the variable is read per batch and a process (or a test)
+can switch between batches; each module is imported once per process.
 """
 from __future__ import annotations
 
 import functools
+import importlib
 import os
 import warnings
 from types import ModuleType
@@ -17,28 +19,44 @@ from types import ModuleType
 ENV = 'QUAD_BATCH_KERNELS'
 _OFF = frozenset({'0', 'off', 'false', 'no'})
 
+#: The kernel modules of ``quad_batch`` (each imports numba at its top, and calls only what
+#: it defines itself: numba keys a function's cache on its own file's contents).
+KERNEL_MODULES = ('plant_kernel',)
+
 
 @functools.lru_cache(maxsize=None)
-def _plant_kernel() -> ModuleType | None:
-    """``quad_batch.plant_kernel``, or None if numba is not importable (or breaks)."""
+def _load(name: str) -> ModuleType | None:
+    """``quad_batch.<name>``, or None if numba is not importable (or breaks)."""
+    if name not in KERNEL_MODULES:
+        raise ValueError(f'unknown kernel module {name!r} (known: {", ".join(KERNEL_MODULES)})')
     try:
-        from . import plant_kernel
+        return importlib.import_module(f'{__package__}.{name}')
     except ImportError:
         return None
     except Exception as exc:  # noqa: BLE001 - a broken numba install: the numpy path
         warnings.warn(f'quad_batch: numba kernels off ({type(exc).__name__}: {exc})',
                       RuntimeWarning, stacklevel=2)
         return None
-    return plant_kernel
+
+
+def cache_clear() -> None:
+    """Forget which modules imported (tests that hide numba)."""
+    _load.cache_clear()
 
 
 def kernels_enabled() -> bool:
     """Whether the compiled kernels are in use (numba importable, not switched off)."""
     if os.environ.get(ENV, '').strip().lower() in _OFF:
         return False
-    return _plant_kernel() is not None
+    return _load(KERNEL_MODULES[0]) is not None
+
+
+def kernel(name: str) -> ModuleType | None:
+    """Kernel module ``name`` (one of ``KERNEL_MODULES``) when the kernels are in use, else
+    None."""
+    return _load(name) if kernels_enabled() else None
 
 
 def plant_kernel() -> ModuleType | None:
     """The plant kernel's module when the kernels are in use, else None."""
-    return _plant_kernel() if kernels_enabled() else None
+    return kernel('plant_kernel')

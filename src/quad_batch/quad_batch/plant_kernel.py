@@ -34,25 +34,14 @@ Any change to the plant's arithmetic is made three times (``quad_sim.plant``, th
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Callable, Literal, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
-from numba import njit
+
+from .jit import jit as _jit
 
 if TYPE_CHECKING:   # pragma: no cover
     from .plant import BatchPlant
-
-
-def _jit(inline: Literal['never', 'always'] = 'never') -> Callable[[Callable], Callable]:
-    """``njit(cache=True, error_model='numpy', inline=inline)`` (no fastmath, no parallel);
-    without the cache if numba finds no writable place for it (numba raises RuntimeError
-    when the function is decorated)."""
-    def wrap(fn: Callable) -> Callable:
-        try:
-            return njit(cache=True, error_model='numpy', inline=inline)(fn)
-        except RuntimeError:
-            return njit(cache=False, error_model='numpy', inline=inline)(fn)
-    return wrap
 
 
 # columns of the per-case constants (B, NC), one row per case (contiguous for the kernel)

@@ -202,18 +202,26 @@ def test_switch(monkeypatch):
     assert kernels.kernels_enabled() and kernels.plant_kernel() is not None
 
 
-def test_kernels_compile_without_fastmath_or_parallel():
+@pytest.mark.parametrize('name', kernels.KERNEL_MODULES)
+def test_kernels_compile_without_fastmath_or_parallel(name):
     """Bit-for-bit equality needs IEEE order: no fastmath flags (FMA contraction,
-    re-association), no parallel reduction."""
-    from quad_batch import plant_kernel
-    jitted = [v for v in vars(plant_kernel).values()
+    re-association), no parallel reduction, in every kernel module."""
+    import importlib
+    module = importlib.import_module(f'quad_batch.{name}')
+    jitted = [v for v in vars(module).values()
               if isinstance(v, numba.core.registry.CPUDispatcher)]
-    assert len(jitted) >= 7
+    assert jitted, name
     for f in jitted:
         opts = f.targetoptions
         assert not opts.get('fastmath'), f
         assert not opts.get('parallel'), f
         assert opts.get('error_model') == 'numpy', f
+
+
+def test_the_plant_kernel_module_has_its_kernels():
+    from quad_batch import plant_kernel
+    assert len([v for v in vars(plant_kernel).values()
+                if isinstance(v, numba.core.registry.CPUDispatcher)]) >= 7
 
 
 def test_without_numba_the_numpy_path(monkeypatch):
@@ -222,9 +230,10 @@ def test_without_numba_the_numpy_path(monkeypatch):
 
     import quad_batch
     monkeypatch.setitem(sys.modules, 'numba', None)       # import numba raises ImportError
-    monkeypatch.delitem(sys.modules, 'quad_batch.plant_kernel', raising=False)
-    monkeypatch.delattr(quad_batch, 'plant_kernel', raising=False)
-    kernels._plant_kernel.cache_clear()
+    for name in (*kernels.KERNEL_MODULES, 'jit'):
+        monkeypatch.delitem(sys.modules, f'quad_batch.{name}', raising=False)
+        monkeypatch.delattr(quad_batch, name, raising=False)
+    kernels.cache_clear()
     try:
         assert not kernels.kernels_enabled()
         plant = BatchPlant(plant_configs([node_parameters('plant', {})] * 2))
@@ -234,4 +243,4 @@ def test_without_numba_the_numpy_path(monkeypatch):
                    wrench, rotors)
         assert np.isfinite(plant.state).all()
     finally:
-        kernels._plant_kernel.cache_clear()
+        kernels.cache_clear()

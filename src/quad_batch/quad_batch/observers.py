@@ -6,6 +6,10 @@ disturbance); its coefficients are the scalar ``LinearESO``'s (built once per di
 bandwidth, time step and discretisation), one (B,) row each, so ``update`` evaluates
 ``a0 e1 + a1 e2 + a2 e3 + gu0 (b u - g) + gy0 y`` in the scalar order for the three axes at
 once.
+
+With the compiled kernels on (``kernels``), a core's observer update after the law (the
+applied input, the yaw unwrapping, ``BatchESOBank.update`` and ``row``) is one call of
+``control_kernel.position_bank`` / ``attitude_bank``: the same floats.
 """
 from __future__ import annotations
 
@@ -16,6 +20,8 @@ import numpy as np
 
 from quad_common.measurement import Measurement
 from quad_control.eso import LinearESO
+
+from . import kernels
 
 Array = np.ndarray
 _TAU = 2.0 * math.pi
@@ -49,6 +55,12 @@ class BatchESOBank:
         self.gravity = np.zeros((3, n)) if gravity is None else gravity
         self.E = np.zeros((3, 3, n))
         self.started = False
+        #: ``control_kernel`` when the compiled kernels are on (the cores' update path),
+        #: with this bank's constants
+        self.kernel = kernels.kernel('control_kernel')
+        if self.kernel is not None:
+            self.kernel_constants = self.kernel.pack_bank(self.ad, self.gu, self.gy,
+                                                          self.gravity)
 
     def reset(self, outputs: Sequence[Any], rates: Sequence[Any]) -> None:
         E = self.E
@@ -116,6 +128,15 @@ class BatchPositionCore(_Compensated):
         if not obs.started:
             obs.reset(meas.position, meas.velocity)
         setpoint = self.law.step(meas, ref, self.disturbance())
+        k = obs.kernel
+        if k is not None:
+            n, r = obs.n, k.row
+            pos, axis = meas.position, meas.thrust_axis
+            out = np.empty((9, n))
+            k.position_bank(obs.E, obs.kernel_constants,
+                            (self.mass, r(setpoint.thrust, n), r(axis[0], n), r(axis[1], n),
+                             r(axis[2], n), r(pos[0], n), r(pos[1], n), r(pos[2], n)), out)
+            return setpoint, out
         b_applied = setpoint.thrust / self.mass
         axis = meas.thrust_axis
         obs.update(np.array(meas.position),
@@ -136,6 +157,15 @@ class BatchAttitudeCore(_Compensated):
         if not obs.started:
             obs.reset(meas.euler, meas.euler_rates)
         command = self.law.step(meas, setpoint, self.disturbance())
+        k = obs.kernel
+        if k is not None:
+            n, r = obs.n, k.row
+            angles, virtual = meas.euler, command.virtual
+            out = np.empty((9, n))
+            k.attitude_bank(obs.E, obs.kernel_constants,
+                            (r(angles[0], n), r(angles[1], n), r(angles[2], n),
+                             r(virtual[0], n), r(virtual[1], n), r(virtual[2], n)), out)
+            return command, out
         angles = meas.euler
         yaw_est = obs.E[0, 2]
         y = np.array((angles[0], angles[1], yaw_est + wrap(angles[2] - yaw_est)))

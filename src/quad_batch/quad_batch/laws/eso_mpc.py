@@ -15,6 +15,7 @@ from quad_common.samples import AttitudeCommand, AttitudeSetpoint, ControlInput,
 from quad_control.equations import double_integrator_model, integral_error_model
 from quad_control.mpc import LinearMPC
 
+from .. import kernels
 from .common import (
     Inertia,
     Params,
@@ -68,6 +69,10 @@ class BatchedEsoMpcPositionLaw:
         self._de = np.empty((3, self.cases))
         self._acc = np.empty((2, self.cases))
         self._comp = np.empty((2, self.cases))
+        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control_kernel')
+        if self._kernel is not None:
+            self._packed = self._kernel.pack_position(self)
 
     def update(self, params: Params) -> None:
         """New MPC weights from the next step; the integral of the error is kept."""
@@ -78,6 +83,8 @@ class BatchedEsoMpcPositionLaw:
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
         """``EsoMpcPositionLaw.step`` per case ((B,) arrays in, new (B,) arrays out)."""
+        if self._kernel is not None:
+            return self._step_kernel(meas, ref, disturbance)
         m = self.mass
         pos, vel = meas.position, meas.velocity
         uz = meas.thrust_axis[2]
@@ -118,6 +125,23 @@ class BatchedEsoMpcPositionLaw:
         integral += de
         return AttitudeSetpoint(angles[0], angles[1], ref.yaw, thrust)
 
+    def _step_kernel(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
+                     ) -> AttitudeSetpoint:
+        """``step`` in one call of ``control_kernel.eso_mpc_position`` (the same floats)."""
+        k, n = self._kernel, self.cases
+        assert k is not None
+        r = k.row
+        pos, vel = meas.position, meas.velocity
+        out = np.empty((3, n))
+        k.eso_mpc_position(
+            (r(pos[0], n), r(pos[1], n), r(pos[2], n), r(vel[0], n), r(vel[1], n),
+             r(vel[2], n), r(meas.thrust_axis[2], n), r(meas.euler[2], n), r(ref.x, n),
+             r(ref.y, n), r(ref.z, n), r(ref.vx, n), r(ref.vy, n), r(ref.vz, n),
+             r(ref.ax, n), r(ref.ay, n), r(ref.az, n), r(disturbance[0], n),
+             r(disturbance[1], n), r(disturbance[2], n)),
+            self._integral, *self._packed, out)
+        return AttitudeSetpoint(out[0], out[1], ref.yaw, out[2])
+
 
 class BatchedEsoMpcAttitudeLaw:
     """``EsoMpcAttitudeLaw`` over B cases (section 4.2, eq 27-32)."""
@@ -139,6 +163,10 @@ class BatchedEsoMpcAttitudeLaw:
         self._e = np.empty((3, self.cases))
         self._rates = np.empty((3, self.cases))
         self._d = np.empty((3, self.cases))
+        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control_kernel')
+        if self._kernel is not None:
+            self._packed = self._kernel.pack_attitude(self)
 
     def update(self, params: Params) -> None:
         """New MPC weights from the next step (no state)."""
@@ -147,6 +175,8 @@ class BatchedEsoMpcAttitudeLaw:
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:
         """``EsoMpcAttitudeLaw.step`` per case."""
+        if self._kernel is not None:
+            return self._step_kernel(meas, setpoint, disturbance)
         angles, rates = meas.euler, meas.euler_rates
         e, r = self._e, self._rates
         np.subtract(angles[0], setpoint[0], out=e[0])
@@ -159,4 +189,21 @@ class BatchedEsoMpcAttitudeLaw:
         d[0], d[1], d[2] = disturbance
         v -= d                                               # eq 32
         torque = torques_from_virtual(v, rates, self.inertia)
+        return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))
+
+    def _step_kernel(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
+                     ) -> AttitudeCommand:
+        """``step`` in one call of ``control_kernel.eso_mpc_attitude`` (the same floats)."""
+        k, n = self._kernel, self.cases
+        assert k is not None
+        r = k.row
+        angles, rates = meas.euler, meas.euler_rates
+        out = np.empty((6, n))
+        k.eso_mpc_attitude(
+            (r(angles[0], n), r(angles[1], n), r(angles[2], n), r(setpoint[0], n),
+             r(setpoint[1], n), r(setpoint[2], n), r(rates[0], n), r(rates[1], n),
+             r(rates[2], n), r(disturbance[0], n), r(disturbance[1], n),
+             r(disturbance[2], n)),
+            *self._packed, out)
+        v, torque = out[:3], out[3:]
         return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))

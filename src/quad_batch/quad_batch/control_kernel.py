@@ -1,5 +1,5 @@
 """The controllers' numba kernels: the ESO banks of the position and attitude cores and the
-batched eso_mpc laws, the same floats as their numpy paths, bit for bit.
+batched eso_mpc and pid laws, the same floats as their numpy paths, bit for bit.
 
 Imported only through ``quad_batch.kernels`` (it imports numba at the top).  The parts ask
 ``kernels.kernel('control_kernel')`` when they are made and keep their numpy path
@@ -14,6 +14,8 @@ Imported only through ``quad_batch.kernels`` (it imports numba at the top).  The
   ``BatchedEsoMpcAttitudeLaw.step`` (``laws.eso_mpc``) with ``BatchedFirstMove``
   (``laws.mpc``), ``reference_angles``, ``wrap_angle`` and ``torques_from_virtual``
   (``laws.common``), one call per law and step.
+* ``pid_position`` / ``pid_attitude``: ``BatchedPidPositionLaw.step`` /
+  ``BatchedPidAttitudeLaw.step`` (``laws.pid``), one call per law and step.
 
 Each kernel is a loop over the cases on plain float64 scalars with the numpy path's
 operations in its order (``a + b + c`` is ``(a + b) + c``, nothing re-associated), on the
@@ -25,10 +27,13 @@ a padded term of a shorter horizon adds ``(+-0) / 1``).  ``np.where`` and
 ``asin`` are the C library's, as the math module's (what ``laws.transcendental`` gives the
 numpy path).  numba's float ``%`` is Python's (``fmod``, then the divisor's sign; a zero
 with the divisor's sign), which is numpy's ``np.remainder`` (``_remainder``; checked by
-``test_control_kernel``), and ``_wrap_angle`` is
-``laws.common.wrap_angle`` (which is ``observers.wrap`` for every float).  The helpers are
-restated here because numba keys its cache on this file's contents only: a kernel calling
-into another file could be left stale.
+``test_control_kernel``), and ``_wrap_angle`` is ``laws.common.wrap_angle`` (which is
+``observers.wrap`` for every float).  The helpers (the LESO update, the MPC first moves,
+the clamps, the wrap, eq 25 and 27) are restated here because numba keys its cache on this
+file's contents only: a kernel calling into another file could be left stale.
+
+Every kernel works through blocks of ``BLOCK`` cases (``_gather`` / ``_scatter_2d``), which
+changes no float: each case's operations are the same whatever the block.
 """
 from __future__ import annotations
 
@@ -42,6 +47,7 @@ from .jit import jit as _jit
 if TYPE_CHECKING:   # pragma: no cover
     from .laws.eso_mpc import BatchedEsoMpcAttitudeLaw, BatchedEsoMpcPositionLaw
     from .laws.mpc import BatchedFirstMove
+    from .laws.pid import BatchedPidAttitudeLaw, BatchedPidPositionLaw
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -52,6 +58,10 @@ NP = 7
 # columns of the eso_mpc attitude law's per-case constants (B, NA)
 IX, IY, IZ, IY_IZ, IZ_IX, IX_IY = 0, 1, 2, 3, 4, 5
 NA = 6
+# the pid laws' per-case gains after those columns: position kp, kd, ki per axis (x, y, z)
+# (B, NP + 9); attitude -kp, kd, ki and the time step (B, NA + 4)
+KP, KD, KI = NP, NP + 3, NP + 6
+NEG_KP_ATT, KD_ATT, KI_ATT, DT_ATT = NA, NA + 1, NA + 2, NA + 3
 #: cases per block: a kernel copies a block of every (B,) input row into a small local
 #: array, one row after the other, works case by case there and copies the results out row
 #: by row.  Reading 20-odd rows at the same case index straight from the caller's arrays
@@ -88,6 +98,27 @@ def pack_position(law: 'BatchedEsoMpcPositionLaw') -> tuple[np.ndarray, np.ndarr
     c[:, MAX_TILT], c[:, NEG_MAX_TILT] = law.max_tilt, law._neg_max_tilt
     c[:, MIN_THRUST], c[:, MAX_THRUST] = law.min_thrust, law.max_thrust
     return c, pack_first_move(law.mpc_z), pack_first_move(law.mpc_xy)
+
+
+def pack_pid_position(law: 'BatchedPidPositionLaw') -> np.ndarray:
+    """The (B, NP + 9) constants and gains of a ``BatchedPidPositionLaw`` (made again when
+    its gains change)."""
+    c = np.zeros((law.cases, NP + 9))
+    c[:, MASS], c[:, GRAVITY], c[:, DT] = law.mass, law.gravity, law.dt
+    c[:, MAX_TILT], c[:, NEG_MAX_TILT] = law.max_tilt, law._neg_max_tilt
+    c[:, MIN_THRUST], c[:, MAX_THRUST] = law.min_thrust, law.max_thrust
+    c[:, KP:KP + 3], c[:, KD:KD + 3], c[:, KI:KI + 3] = law.kp.T, law.kd.T, law.ki.T
+    return c
+
+
+def pack_pid_attitude(law: 'BatchedPidAttitudeLaw') -> np.ndarray:
+    """The (B, NA + 4) inertia terms, gains and time step of a ``BatchedPidAttitudeLaw``."""
+    c = np.zeros((law.cases, NA + 4))
+    c[:, IX], c[:, IY], c[:, IZ] = law.inertia.diag
+    c[:, IY_IZ], c[:, IZ_IX], c[:, IX_IY] = law.inertia.diff
+    c[:, NEG_KP_ATT], c[:, KD_ATT], c[:, KI_ATT] = law.neg_kp, law.kd, law.ki
+    c[:, DT_ATT] = law.dt
+    return c
 
 
 def pack_attitude(law: 'BatchedEsoMpcAttitudeLaw') -> tuple[np.ndarray, np.ndarray]:
@@ -369,3 +400,90 @@ def eso_mpc_attitude(ins, C, M, out):
             buf[16, j] = c[IY] * w1 - c[IZ_IX] * q0 * q2
             buf[17, j] = c[IZ] * w2 - c[IX_IY] * q0 * q1
         _scatter_2d(buf, 12, out, start, m)
+
+
+# --- pid -------------------------------------------------------------------------------------
+@_jit(inline='always')
+def _reference_angles(ux, uy, yaw, neg_max_tilt, max_tilt):
+    """``laws.common.reference_angles`` (eq 25) of one case: (roll, pitch)."""
+    s, co = math.sin(yaw), math.cos(yaw)
+    roll = math.asin(_clamp_nonzero(ux * s - uy * co, -1.0, 1.0))
+    arg = (ux * co + uy * s) / math.cos(roll)
+    pitch = math.asin(_clamp_nonzero(arg, -1.0, 1.0))
+    return (_clamp_nonzero(roll, neg_max_tilt, max_tilt),
+            _clamp_nonzero(pitch, neg_max_tilt, max_tilt))
+
+
+@_jit()
+def pid_position(ins, integral, C, out):
+    """``BatchedPidPositionLaw.step``: roll, pitch and thrust into ``out`` (3, B); the
+    integral (3, B) advanced in place.  C (B, NP + 9) from ``pack_pid_position``; ``ins``
+    as ``eso_mpc_position``'s."""
+    n = out.shape[1]
+    buf = np.empty((20 + 3 + 3, BLOCK))
+    for start in range(0, n, BLOCK):
+        m = min(BLOCK, n - start)
+        _gather(ins, buf, 0, start, m)
+        _gather_2d(integral, buf, 20, start, m)
+        for j in range(m):
+            c = C[start + j]
+            mass = c[MASS]
+            e0, e1, e2 = buf[0, j] - buf[8, j], buf[1, j] - buf[9, j], buf[2, j] - buf[10, j]
+            de0, de1, de2 = (buf[3, j] - buf[11, j], buf[4, j] - buf[12, j],
+                             buf[5, j] - buf[13, j])
+            # a_ref - kp e - kd e' - ki int(e) - d, left to right
+            acc0 = (buf[14, j] - c[KP] * e0 - c[KD] * de0 - c[KI] * buf[20, j]
+                    - buf[17, j])
+            acc1 = (buf[15, j] - c[KP + 1] * e1 - c[KD + 1] * de1 - c[KI + 1] * buf[21, j]
+                    - buf[18, j])
+            acc2 = (buf[16, j] - c[KP + 2] * e2 - c[KD + 2] * de2 - c[KI + 2] * buf[22, j]
+                    - buf[19, j])
+            thrust = (acc2 + c[GRAVITY]) * mass
+            thrust = thrust / buf[6, j]
+            lo, hi = c[MIN_THRUST], c[MAX_THRUST]
+            if lo > thrust:
+                thrust = lo
+            if hi < thrust:
+                thrust = hi
+            if thrust <= 0.0:                     # no thrust: level attitude
+                ux = 0.0
+                uy = 0.0
+            else:
+                ux = mass * acc0 / thrust
+                uy = mass * acc1 / thrust
+            roll, pitch = _reference_angles(ux, uy, buf[7, j], c[NEG_MAX_TILT], c[MAX_TILT])
+            buf[23, j], buf[24, j], buf[25, j] = roll, pitch, thrust
+            dt = c[DT]
+            buf[20, j] = buf[20, j] + dt * e0
+            buf[21, j] = buf[21, j] + dt * e1
+            buf[22, j] = buf[22, j] + dt * e2
+        _scatter_2d(buf, 20, integral, start, m)
+        _scatter_2d(buf, 23, out, start, m)
+
+
+@_jit()
+def pid_attitude(ins, integral, C, out):
+    """``BatchedPidAttitudeLaw.step``: V and the torques U2..U4 into ``out`` (6, B); the
+    integral of the angle errors (3, B) advanced in place.  C (B, NA + 4) from
+    ``pack_pid_attitude``; ``ins`` as ``eso_mpc_attitude``'s."""
+    n = out.shape[1]
+    buf = np.empty((12 + 3 + 6, BLOCK))
+    for start in range(0, n, BLOCK):
+        m = min(BLOCK, n - start)
+        _gather(ins, buf, 0, start, m)
+        _gather_2d(integral, buf, 12, start, m)
+        for j in range(m):
+            c = C[start + j]
+            neg_kp, kd, ki, dt = c[NEG_KP_ATT], c[KD_ATT], c[KI_ATT], c[DT_ATT]
+            for k in range(3):
+                err = _wrap_angle(buf[k, j] - buf[3 + k, j])
+                # -kp err - kd rate - ki int(err): (-kp) err, as Python parses -kp * err
+                v = neg_kp * err - kd * buf[6 + k, j] - ki * buf[12 + k, j]
+                buf[12 + k, j] = buf[12 + k, j] + dt * err
+                buf[15 + k, j] = v - buf[9 + k, j]
+            q0, q1, q2 = buf[6, j], buf[7, j], buf[8, j]
+            buf[18, j] = c[IX] * buf[15, j] - c[IY_IZ] * q1 * q2
+            buf[19, j] = c[IY] * buf[16, j] - c[IZ_IX] * q0 * q2
+            buf[20, j] = c[IZ] * buf[17, j] - c[IX_IY] * q0 * q1
+        _scatter_2d(buf, 12, integral, start, m)
+        _scatter_2d(buf, 15, out, start, m)

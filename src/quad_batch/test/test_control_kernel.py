@@ -1,6 +1,6 @@
 """The controllers' numba kernels (``quad_batch.control_kernel``) against their numpy paths,
 bit for bit: the ESO banks of ``BatchPositionCore`` / ``BatchAttitudeCore`` and the batched
-eso_mpc position and attitude laws.
+eso_mpc and pid position and attitude laws.
 
 Each part is made twice from the same parameters, once with ``QUAD_BATCH_KERNELS=0`` (the
 numpy path) and once with the kernels on, and both are fed the same inputs for many steps;
@@ -18,10 +18,13 @@ order on the numpy path's constants, without fastmath (no FMA, no re-association
 the C library's sin, cos and asin (the floats ``laws.transcendental`` gives the numpy
 path), so any other difference is a bug.  NaNs must sit at the same elements; their sign
 and payload are not compared (IEEE 754 does not specify them, and LLVM may swap the
-operands of a commutative operation; nothing reads a NaN's bits).  A re-association
-(``a0 e1 + (a1 e2 + a2 e3)`` in the LESO update, ``(c1 x1 + c2 x2)`` first in the MPC
-numerator) and a flipped clamp comparison (``not thrust >= lo``) each made these tests
-fail when tried.
+operands of a commutative operation; nothing reads a NaN's bits).  Each of these
+deliberate changes made these tests fail when tried: a re-association (``a0 e1 + (a1 e2 +
+a2 e3)`` in the LESO update, ``(c1 x1 + c2 x2)`` first in the MPC numerator, ``(r1 r2)``
+first in the torque coupling, ``kd rate + ki int`` first in the pid attitude law,
+``m (acc / thrust)`` in the pid position law), a reciprocal in place of a division in the
+attitude MPC, and flipped comparisons (``not thrust >= lo`` in a thrust clamp, ``x > 0``
+for ``x >= 0`` in the angle wrap).
 """
 from __future__ import annotations
 
@@ -36,6 +39,7 @@ import pytest
 from quad_batch import control_kernel, kernels
 from quad_batch.laws.common import wrap_angle
 from quad_batch.laws.eso_mpc import BatchedEsoMpcAttitudeLaw, BatchedEsoMpcPositionLaw
+from quad_batch.laws.pid import BatchedPidAttitudeLaw, BatchedPidPositionLaw
 from quad_batch.observers import BatchAttitudeCore, BatchPositionCore, wrap
 from quad_common.graph import node_parameters
 from quad_common.measurement import Measurement
@@ -172,7 +176,9 @@ def _params(seed: int) -> tuple[list[dict], list[dict]]:
             'q_z': [float(v) for v in rng.uniform(0.5, 40, 3)],
             'r_xy': [float(v) for v in rng.uniform(1, 40, 2)],
             'position_eso_bandwidth': float(rng.uniform(2, 12)), 'eso_discretisation': form,
-            'eso_enabled': bool(i % 5 != 2)}))
+            'eso_enabled': bool(i % 5 != 2),
+            'pid_gains_xy': [float(v) for v in rng.uniform(0.1, 3, 3)],
+            'pid_gains_z': [float(v) for v in rng.uniform(0.5, 16, 3)]}))
         att.append(node_parameters('attitude_controller', {
             'inertia_xx': float(rng.uniform(3e-3, 1e-2)),
             'inertia_zz': float(rng.uniform(1e-2, 3e-2)),
@@ -180,7 +186,8 @@ def _params(seed: int) -> tuple[list[dict], list[dict]]:
             'control_horizon_attitude': int(rng.integers(1, 4)),
             'q_attitude': [float(v) for v in rng.uniform(0.2, 50, 6)],
             'attitude_eso_bandwidth': float(rng.uniform(10, 40)), 'eso_discretisation': form,
-            'eso_enabled': bool(i % 7 != 3)}))
+            'eso_enabled': bool(i % 7 != 3),
+            'pid_gains_attitude': [float(v) for v in rng.uniform([100, 5, 0], [900, 60, 5])]}))
         if i % 4 == 0:   # the control horizon of the whole horizon: the longest terms
             pos[-1]['control_horizon_xy'] = 12
             att[-1]['control_horizon_attitude'] = att[-1]['horizon_attitude']
@@ -211,12 +218,23 @@ def _flat(out: Any) -> np.ndarray:
 
 
 # --- the laws ----------------------------------------------------------------------------------
+POSITION_LAWS = {'eso_mpc': BatchedEsoMpcPositionLaw, 'pid': BatchedPidPositionLaw}
+ATTITUDE_LAWS = {'eso_mpc': BatchedEsoMpcAttitudeLaw, 'pid': BatchedPidAttitudeLaw}
+#: run-time parameter changes (``update``) of each law
+POSITION_CHANGE = {'eso_mpc': {'q_z': [10.0, 3.0, 1.0], 'r_xy': [5.0, 40.0]},
+                   'pid': {'pid_gains_xy': [2.0, 1.0, 0.5], 'pid_gains_z': [9.0, 12.0, 1.5]}}
+ATTITUDE_CHANGE = {'eso_mpc': {'r_attitude': [2e-3, 1e-3, 5e-4]},
+                   'pid': {'pid_gains_attitude': [500.0, 40.0, 2.0]}}
+
+
 @pytest.mark.parametrize('how', ['plain', 'offset', 'strided'])
-def test_eso_mpc_position_law(how, monkeypatch):
+@pytest.mark.parametrize('name', list(POSITION_LAWS))
+def test_position_law(name, how, monkeypatch):
     pos_p, _ = _params(3)
-    a, b = _pair(lambda: BatchedEsoMpcPositionLaw(pos_p), monkeypatch)
+    a, b = _pair(lambda: POSITION_LAWS[name](pos_p), monkeypatch)
     assert a._kernel is None and b._kernel is not None
-    assert a.mpc_z.terms > 1 and (a.mpc_z.lam == 0.0).any()      # padded terms
+    if name == 'eso_mpc':
+        assert a.mpc_z.terms > 1 and (a.mpc_z.lam == 0.0).any()      # padded terms
     inputs = _Inputs(5)
     bad: dict[str, int] = {}
     level = clamped = 0
@@ -224,7 +242,7 @@ def test_eso_mpc_position_law(how, monkeypatch):
     with np.errstate(all='ignore'):
         for k in range(STEPS):
             if k == STEPS // 2:       # new weights at run time, the integral kept
-                changed = [{**p, 'q_z': [10.0, 3.0, 1.0], 'r_xy': [5.0, 40.0]} for p in pos_p]
+                changed = [{**p, **POSITION_CHANGE[name]} for p in pos_p]
                 a.update(changed)
                 b.update(changed)
             meas, ref, _, dist, _ = inputs(k)
@@ -247,18 +265,20 @@ def test_eso_mpc_position_law(how, monkeypatch):
 
 
 @pytest.mark.parametrize('how', ['plain', 'offset', 'strided'])
-def test_eso_mpc_attitude_law(how, monkeypatch):
+@pytest.mark.parametrize('name', list(ATTITUDE_LAWS))
+def test_attitude_law(name, how, monkeypatch):
     _, att_p = _params(4)
-    a, b = _pair(lambda: BatchedEsoMpcAttitudeLaw(att_p), monkeypatch)
+    a, b = _pair(lambda: ATTITUDE_LAWS[name](att_p), monkeypatch)
     assert a._kernel is None and b._kernel is not None
-    assert (a.mpc.lam == 0.0).any()
+    if name == 'eso_mpc':
+        assert (a.mpc.lam == 0.0).any()
     inputs = _Inputs(6)
     bad = 0
     prev = None
     with np.errstate(all='ignore'):
         for k in range(STEPS):
             if k == STEPS // 2:
-                changed = [{**p, 'r_attitude': [2e-3, 1e-3, 5e-4]} for p in att_p]
+                changed = [{**p, **ATTITUDE_CHANGE[name]} for p in att_p]
                 a.update(changed)
                 b.update(changed)
             meas, _, setpoint, dist, _ = inputs(k)
@@ -268,6 +288,8 @@ def test_eso_mpc_attitude_law(how, monkeypatch):
             assert out_b.control.thrust is args[1].thrust
             got = _flat(out_b)
             bad += _unequal(got, want)
+            if name == 'pid':
+                bad += _unequal(b._integral, a._integral)
             if prev is not None:
                 assert _unequal(_flat(prev[0]), prev[1]) == 0
             prev = (out_b, got.copy())
@@ -347,14 +369,15 @@ def test_attitude_bank(how, monkeypatch):
     assert np.isfinite(a.observer.E[:, :, 5:]).all()
 
 
-def test_cores_with_the_eso_mpc_laws(monkeypatch):
+@pytest.mark.parametrize('name', list(POSITION_LAWS))
+def test_cores_with_the_laws(name, monkeypatch):
     """The position and attitude cores with the real laws in a loop (each side's set-point
     feeds its attitude core), kernels against numpy."""
     pos_p, att_p = _params(12)
 
     def make() -> tuple[BatchPositionCore, BatchAttitudeCore]:
-        return (BatchPositionCore(pos_p, BatchedEsoMpcPositionLaw(pos_p)),
-                BatchAttitudeCore(att_p, BatchedEsoMpcAttitudeLaw(att_p)))
+        return (BatchPositionCore(pos_p, POSITION_LAWS[name](pos_p)),
+                BatchAttitudeCore(att_p, ATTITUDE_LAWS[name](att_p)))
     (pa, aa), (pb, ab) = _pair(make, monkeypatch)
     assert pb.law._kernel is not None and pa.law._kernel is None
     inputs = _Inputs(13)

@@ -6,6 +6,7 @@ import numpy as np
 from quad_common.measurement import Measurement
 from quad_common.samples import AttitudeCommand, AttitudeSetpoint, ControlInput, ReferenceSample
 
+from .. import kernels
 from .common import (
     Inertia,
     Params,
@@ -47,14 +48,24 @@ class BatchedPidPositionLaw:
         self._e = np.empty((3, self.cases))
         self._de = np.empty((3, self.cases))
         self._tmp = np.empty((3, self.cases))
+        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control_kernel')
+        self._pack()
+
+    def _pack(self) -> None:
+        if self._kernel is not None:
+            self._packed = self._kernel.pack_pid_position(self)
 
     def update(self, params: Params) -> None:
         """New gains from the next step; the integral is kept."""
         self.kp, self.kd, self.ki = _position_gains(check_params(params))
+        self._pack()
 
     def step(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
              ) -> AttitudeSetpoint:
         """``PidPositionLaw.step`` per case."""
+        if self._kernel is not None:
+            return self._step_kernel(meas, ref, disturbance)
         m = self.mass
         pos, vel = meas.position, meas.velocity
         e, de, tmp, integral = self._e, self._de, self._tmp, self._integral
@@ -87,6 +98,23 @@ class BatchedPidPositionLaw:
         integral += np.multiply(self.dt, e, out=tmp)
         return AttitudeSetpoint(angles[0], angles[1], ref.yaw, thrust)
 
+    def _step_kernel(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
+                     ) -> AttitudeSetpoint:
+        """``step`` in one call of ``control_kernel.pid_position`` (the same floats)."""
+        k, n = self._kernel, self.cases
+        assert k is not None
+        r = k.row
+        pos, vel = meas.position, meas.velocity
+        out = np.empty((3, n))
+        k.pid_position(
+            (r(pos[0], n), r(pos[1], n), r(pos[2], n), r(vel[0], n), r(vel[1], n),
+             r(vel[2], n), r(meas.thrust_axis[2], n), r(meas.euler[2], n), r(ref.x, n),
+             r(ref.y, n), r(ref.z, n), r(ref.vx, n), r(ref.vy, n), r(ref.vz, n),
+             r(ref.ax, n), r(ref.ay, n), r(ref.az, n), r(disturbance[0], n),
+             r(disturbance[1], n), r(disturbance[2], n)),
+            self._integral, self._packed, out)
+        return AttitudeSetpoint(out[0], out[1], ref.yaw, out[2])
+
 
 class BatchedPidAttitudeLaw:
     """``PidAttitudeLaw`` over B cases (one gain triple per case for the three angles)."""
@@ -100,18 +128,28 @@ class BatchedPidAttitudeLaw:
         self._integral = np.zeros((3, self.cases))
         self._tmp = np.empty((3, self.cases))
         self._d = np.empty((3, self.cases))
+        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control_kernel')
+        self._pack()
 
     def _set_gains(self, params: Params) -> None:
         kp, kd, ki = columns(params, 'pid_gains_attitude', 3)
         self.neg_kp, self.kd, self.ki = -kp, kd, ki
 
+    def _pack(self) -> None:
+        if self._kernel is not None:
+            self._packed = self._kernel.pack_pid_attitude(self)
+
     def update(self, params: Params) -> None:
         """New gains from the next step; the integral is kept."""
         self._set_gains(check_params(params))
+        self._pack()
 
     def step(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
              ) -> AttitudeCommand:
         """``PidAttitudeLaw.step`` per case."""
+        if self._kernel is not None:
+            return self._step_kernel(meas, setpoint, disturbance)
         angles, rates = meas.euler, meas.euler_rates
         tmp, integral, d = self._tmp, self._integral, self._d
         np.subtract(angles[0], setpoint[0], out=tmp[0])
@@ -127,4 +165,21 @@ class BatchedPidAttitudeLaw:
         d[0], d[1], d[2] = disturbance
         v -= d
         torque = torques_from_virtual(v, rates, self.inertia)
+        return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))
+
+    def _step_kernel(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
+                     ) -> AttitudeCommand:
+        """``step`` in one call of ``control_kernel.pid_attitude`` (the same floats)."""
+        k, n = self._kernel, self.cases
+        assert k is not None
+        r = k.row
+        angles, rates = meas.euler, meas.euler_rates
+        out = np.empty((6, n))
+        k.pid_attitude(
+            (r(angles[0], n), r(angles[1], n), r(angles[2], n), r(setpoint[0], n),
+             r(setpoint[1], n), r(setpoint[2], n), r(rates[0], n), r(rates[1], n),
+             r(rates[2], n), r(disturbance[0], n), r(disturbance[1], n),
+             r(disturbance[2], n)),
+            self._integral, self._packed, out)
+        v, torque = out[:3], out[3:]
         return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))

@@ -51,6 +51,7 @@ if TYPE_CHECKING:   # pragma: no cover
 
 PI = math.pi
 TAU = 2.0 * math.pi
+_F64 = np.dtype(np.float64)
 
 # columns of the eso_mpc position law's per-case constants (B, NP)
 MASS, GRAVITY, DT, MAX_TILT, NEG_MAX_TILT, MIN_THRUST, MAX_THRUST = 0, 1, 2, 3, 4, 5, 6
@@ -66,8 +67,8 @@ NEG_KP_ATT, KD_ATT, KI_ATT, DT_ATT = NA, NA + 1, NA + 2, NA + 3
 #: array, one row after the other, works case by case there and copies the results out row
 #: by row.  Reading 20-odd rows at the same case index straight from the caller's arrays
 #: is several times slower at B = 1024: rows 8 KiB apart share their L1 cache sets, more
-#: rows than the cache has ways, so every access missed (0.14 instead of 0.02 us per case
-#: for the position bank).
+#: rows than the cache has ways, so nearly every access missed (the position bank read
+#: straight: 0.14 us per case at B = 1024, 0.04 at B = 1000; in blocks: 0.04 at both).
 BLOCK = 32
 
 
@@ -75,8 +76,7 @@ BLOCK = 32
 def row(x: Any, n: int) -> np.ndarray:
     """``x`` as a contiguous float64 (n,) array (itself when it already is one: a view of a
     block of columns, as ``MixedLaw`` passes, is one)."""
-    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,) \
-            and x.flags.c_contiguous:
+    if type(x) is np.ndarray and x.dtype is _F64 and x.strides == (8,) and x.shape[0] == n:
         return x
     return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (n,)))
 

@@ -18,6 +18,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from . import kernels
+
 Array = np.ndarray
 _US = 1e6
 
@@ -30,6 +32,9 @@ N_SERIES = 19
 #: no page faults per temporary).
 BLOCK = 64
 BLOCK_ELEMENTS = 8192
+#: Most doubles of series that ``finish`` copies and reduces at once (a few cases' series,
+#: 8 MB: fewer, longer passes of the gather, temporaries still small).
+FINISH_ELEMENTS = 1 << 20
 #: Rows of a step's kept inputs: ground truth position and quaternion (7), reference
 #: position (3), attitude set-point angles (3), wind wrench (6), the observers' disturbance
 #: estimates (3 + 3), U1..U4 (4), rotor speeds and the saturation flag (5).
@@ -101,6 +106,8 @@ class StreamingMetrics:
         self.active = np.empty((self.block, n), dtype=bool)
         self.block_start = 0
         self.filled = 0
+        #: ``metrics_kernel`` when the compiled kernels are on, else None (the numpy path)
+        self._kernel = kernels.kernel('metrics_kernel')
 
     def step(self, k: int, v: Mapping[str, Any], active: Array) -> None:
         """Add step ``k`` from the step topics' rows (``engine`` names, (fields, B)): its
@@ -175,64 +182,138 @@ class StreamingMetrics:
         self.filled = 0
 
     def finish(self, rows: Array, wall_time: float) -> list[dict[str, Any]]:
-        """Per case, the flattened metrics of its first ``rows[i]`` steps (``{}`` if 0)."""
+        """Per case, the flattened metrics of its first ``rows[i]`` steps (``{}`` if 0).
+
+        The cases that share their row count and wind window rows are reduced together, a
+        few (``FINISH_ELEMENTS``) at a time: their series are copied into (cases, series,
+        steps) C-contiguous arrays and each reduction runs once along the last axis.  numpy
+        reduces each row of a C-contiguous array exactly as the row alone (pairwise sums per
+        row), and sums a row of 3 or 4 from left to right, so every value is the float the
+        per-case reduction of ``quad_analysis.metrics`` gives
+        (``test_metrics_reductions.py`` pins both facts)."""
         self._flush()
-        out: list[dict[str, Any]] = []
-        keys_all = self.keys
-        after5 = round(5.0 * _US)
-        for i in range(self.n):
-            n = int(rows[i])
-            if n == 0:
-                out.append({})
-                continue
-            ser = np.ascontiguousarray(self.series[:n, :, i])
-            keys = keys_all[:n]
-            e = ser[:, _E:_E + 3]
-            in_wind = (keys >= self.w0[i]) & (keys < self.w1[i])
-            norms = np.sqrt(np.sum(e * e, axis=1))
-            de = ser[:, _DE:_DE + 3]
-            sim_time = float(self.stamps[n - 1] - self.stamps[0])
-            d: dict[str, Any] = {
-                'rmse_3d': _rms_norm(e), 'rmse_3d_after_5s': _rms_norm(e[keys >= after5]),
-                'rmse_3d_wind': _rms_norm(e[in_wind]), 'rmse_3d_calm': _rms_norm(e[~in_wind]),
-                'max_error_wind': _max_norm(e[in_wind])}
-            for j, a in enumerate('xyz'):
-                d[f'rmse_axis.{a}'] = _rms(np.ascontiguousarray(e[:, j]))
-            for j, a in enumerate(('phi', 'theta', 'psi')):
-                d[f'attitude_rmse.{a}'] = _rms(np.ascontiguousarray(de[:, j]))
-            d['max_tilt'] = float(self.max_tilt[i])
-            # control effort over [first, last stamp): steps 0 .. n - 2, zero-order hold
-            u = ser[:n - 1, _U:_U + 4]
-            if n > 1:
-                du = u - np.array([self.mg_effort[i], 0.0, 0.0, 0.0])
-                edges = keys.astype(float) / _US
-                d['control_effort'] = float(np.sum(np.sum(du * du, axis=1) * np.diff(edges)))
-            else:
-                d['control_effort'] = 0.0
-            d['saturation_steps'] = int(self.saturated[i])
-            obs = ser[:, _OBS:_OBS + 6]
-            whole = {a: _rms(np.ascontiguousarray(obs[:, j]))
-                     for j, a in enumerate(('z', 'x', 'y', 'phi', 'theta', 'psi'))}
-            wind = {a: _rms(np.ascontiguousarray(obs[:, j])[in_wind])
-                    for j, a in enumerate(('z', 'x', 'y', 'phi', 'theta', 'psi'))}
-            d.update({f'observer_rmse.{a}': v for a, v in whole.items()})
-            d.update(steps=n - 1, sim_time=sim_time, wall_time=wall_time,
-                     real_time_factor=sim_time / wall_time if wall_time else None,
-                     max_error=float(np.max(norms)), final_error=float(norms[-1]))
-            d.update({f'observer_rmse_wind.{a}': v for a, v in wind.items()})
-            d.update(max_rotor_speed=float(self.max_w[i]), min_rotor_speed=float(self.min_w[i]),
-                     matched_steps=n, recorder_wall_time=None, recorder_real_time_factor=None,
-                     defaulted_parameters=[], absent_topics=[])
-            # the sweep's extras: RMSE over the last 5 s, the budget efforts (steps 0 .. n-2)
-            sel = keys >= keys[-1] - round(5.0 * _US)
-            d['rmse_3d_last_5s'] = float(np.sqrt(np.mean(np.sum(e[sel] ** 2, axis=1))))
-            force = u[:, :1] * ser[:n - 1, _AX:_AX + 3]
-            force[:, 2] -= self.mg[i]
-            dt = float(self.params[i]['time_step'])
-            d['force_effort'] = float(np.sum(force * force) * dt)
-            d['moment_effort'] = float(np.sum(np.abs(u[:, 1:])) * dt)
-            out.append(d)
+        out: list[dict[str, Any]] = [{} for _ in range(self.n)]
+        rows = np.asarray(rows, dtype=np.int64)
+        keys = self.keys
+        # the rows in the wind window of each case: keys rise, so ``keys >= w0`` and
+        # ``keys < w1`` select a run of rows [a, b)
+        a = np.searchsorted(keys, self.w0, 'left')
+        b = np.searchsorted(keys, self.w1, 'left')
+        a = np.minimum(a, rows)
+        b = np.maximum(np.minimum(b, rows), a)
+        groups: dict[tuple[int, int, int], list[int]] = {}
+        for i, g in enumerate(zip(rows.tolist(), a.tolist(), b.tolist())):
+            if g[0] > 0:
+                groups.setdefault(g, []).append(i)
+        for (n, a_n, b_n), members in groups.items():
+            idx = np.array(members, dtype=np.intp)
+            step = min(len(idx), max(1, FINISH_ELEMENTS // (N_SERIES * n)))
+            ser = np.empty((step, N_SERIES, n))
+            lead = np.empty((step, n - 1, N_SERIES - _U))
+            for c0 in range(0, len(idx), step):
+                part = idx[c0:c0 + step]
+                c = len(part)
+                self._gather(part, n, ser[:c], lead[:c])
+                self._finish_group(part, n, a_n, b_n, ser[:c], lead[:c], wall_time, out)
         return out
+
+    def _gather(self, idx: Array, n: int, ser: Array, lead: Array) -> None:
+        """``ser[r, j, k]``: series j of case ``idx[r]`` at step k < n; ``lead[r, k, j]``: its
+        series ``_U + j`` (U1..U4, the thrust axis) at step k < n - 1."""
+        if self._kernel is not None:
+            self._kernel.gather(self.series, n, idx, ser, _U, lead)
+            return
+        first, last = int(idx[0]), int(idx[-1])
+        cases: slice | Array = slice(first, last + 1) if last - first + 1 == len(idx) else idx
+        ser[...] = self.series[:n, :, cases].transpose(2, 1, 0)
+        lead[...] = self.series[:n - 1, _U:, cases].transpose(2, 0, 1)
+
+    def _finish_group(self, idx: Array, n: int, a: int, b: int, ser: Array, lead: Array,
+                      wall_time: float, out: list[dict[str, Any]]) -> None:
+        """The metrics of cases ``idx`` (all with ``n`` rows, wind window rows [a, b)) from
+        their series (``_gather``)."""
+        c = len(idx)
+        keys = self.keys[:n]
+        sq = ser[:, :_U] * ser[:, :_U]          # e, Euler errors, observer errors, squared
+        sq_e = sq[:, _E:_E + 3]
+        # np.sum(e * e, axis=1) of an (n, 3) array: left to right
+        s3 = np.ascontiguousarray((sq_e[:, 0] + sq_e[:, 1]) + sq_e[:, 2])     # (c, n)
+        norms = np.sqrt(s3)
+
+        def rms_rows(x: Array) -> list[float | None]:
+            """sqrt(mean) of each row of (c, m) ``x`` (None if m is 0)."""
+            if x.shape[-1] == 0:
+                return [None] * c
+            return np.sqrt(np.mean(np.ascontiguousarray(x), axis=-1)).tolist()
+
+        rmse_3d = rms_rows(s3)
+        i5 = int(np.searchsorted(keys, round(5.0 * _US), 'left'))
+        after5 = rms_rows(s3[:, i5:])
+        wind = rms_rows(s3[:, a:b])
+        calm = rms_rows(np.concatenate((s3[:, :a], s3[:, b:]), axis=1))
+        max_wind = (np.max(norms[:, a:b], axis=-1).tolist() if b > a else [None] * c)
+        whole = np.sqrt(np.mean(sq.reshape(c * _U, n), axis=-1)).reshape(c, _U).tolist()
+        if b > a:
+            inside = np.ascontiguousarray(sq[:, _OBS:_OBS + 6, a:b]).reshape(c * 6, b - a)
+            obs_wind: list[list[float | None]] = np.sqrt(
+                np.mean(inside, axis=-1)).reshape(c, 6).tolist()
+        else:
+            obs_wind = [[None] * 6 for _ in range(c)]
+        max_error = np.max(norms, axis=-1).tolist()
+        final_error = norms[:, n - 1].tolist()
+        il = int(np.searchsorted(keys, keys[-1] - round(5.0 * _US), 'left'))
+        last5 = rms_rows(s3[:, il:])
+        # control effort over [first, last stamp): steps 0 .. n - 2, zero-order hold; the
+        # budget efforts over the same steps
+        if n > 1:
+            u = ser[:, _U:_U + 4, :n - 1]
+            du0 = u[:, 0] - self.mg_effort[idx][:, None]
+            du = [du0 * du0] + [(u[:, j] - 0.0) * (u[:, j] - 0.0) for j in (1, 2, 3)]
+            s4 = ((du[0] + du[1]) + du[2]) + du[3]
+            edges = keys.astype(float) / _US
+            effort = np.sum(s4 * np.diff(edges), axis=-1).tolist()
+            # step by step, (c, n - 1, 3): summed flat, as np.sum sums an (n - 1, 3) array
+            force = lead[:, :, 0:1] * lead[:, :, _AX - _U:]
+            force[:, :, 2] -= self.mg[idx][:, None]
+            ff = np.ascontiguousarray((force * force).reshape(c, 3 * (n - 1)))
+            moments = np.ascontiguousarray(np.abs(lead[:, :, 1:4]).reshape(c, 3 * (n - 1)))
+            force_sum = np.sum(ff, axis=-1)
+            moment_sum = np.sum(moments, axis=-1)
+        else:
+            effort = [0.0] * c
+            force_sum = moment_sum = np.zeros(c)
+        sim_time = float(self.stamps[n - 1] - self.stamps[0])
+        rtf = sim_time / wall_time if wall_time else None
+        max_tilt = self.max_tilt[idx].tolist()
+        saturated = self.saturated[idx].tolist()
+        max_w, min_w = self.max_w[idx].tolist(), self.min_w[idx].tolist()
+        for r, i in enumerate(idx.tolist()):
+            w, ow = whole[r], obs_wind[r]
+            dt = float(self.params[i]['time_step'])
+            out[i] = {
+                'rmse_3d': rmse_3d[r], 'rmse_3d_after_5s': after5[r],
+                'rmse_3d_wind': wind[r], 'rmse_3d_calm': calm[r],
+                'max_error_wind': max_wind[r],
+                'rmse_axis.x': w[0], 'rmse_axis.y': w[1], 'rmse_axis.z': w[2],
+                'attitude_rmse.phi': w[3], 'attitude_rmse.theta': w[4],
+                'attitude_rmse.psi': w[5],
+                'max_tilt': max_tilt[r], 'control_effort': effort[r],
+                'saturation_steps': saturated[r],
+                'observer_rmse.z': w[6], 'observer_rmse.x': w[7], 'observer_rmse.y': w[8],
+                'observer_rmse.phi': w[9], 'observer_rmse.theta': w[10],
+                'observer_rmse.psi': w[11],
+                'steps': n - 1, 'sim_time': sim_time, 'wall_time': wall_time,
+                'real_time_factor': rtf, 'max_error': max_error[r],
+                'final_error': final_error[r],
+                'observer_rmse_wind.z': ow[0], 'observer_rmse_wind.x': ow[1],
+                'observer_rmse_wind.y': ow[2], 'observer_rmse_wind.phi': ow[3],
+                'observer_rmse_wind.theta': ow[4], 'observer_rmse_wind.psi': ow[5],
+                'max_rotor_speed': max_w[r], 'min_rotor_speed': min_w[r], 'matched_steps': n,
+                'recorder_wall_time': None, 'recorder_real_time_factor': None,
+                'defaulted_parameters': [], 'absent_topics': [],
+                'rmse_3d_last_5s': last5[r],
+                'force_effort': float(force_sum[r] * dt),
+                'moment_effort': float(moment_sum[r] * dt)}
 
 
 def finite_or_none(v: Any) -> Any:

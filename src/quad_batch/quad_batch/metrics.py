@@ -5,9 +5,12 @@ Per step, the per-row quantities the metrics reduce (position errors, attitude e
 observer errors, effort terms) are computed over the batch with the same element-wise
 operations as ``quad_analysis`` applies to a record's rows, and kept as (steps, B) series:
 19 floats per case and step instead of the record's 82.  At the end each case's series
-(contiguous, the rows it flew) are reduced exactly as ``quad_analysis`` reduces the record's
-columns (the same numpy calls on arrays of the same shape), so the values are the same bit
-for bit (``tests/test_batch_engine.py`` checks every key).  Running maxima and counts are
+(the rows it flew) are reduced exactly as ``quad_analysis`` reduces the record's columns,
+many cases per numpy call: each case's series are one C-contiguous row of a (cases, steps)
+array, which numpy reduces as the row alone (``test_metrics_reductions.py`` pins that), so
+the values are the same bit for bit (``tests/test_batch_engine.py`` checks every key).
+With the kernels on, ``metrics_kernel`` does the per-step arithmetic and the copy
+(``test_metrics_kernel.py``: the same floats as the numpy path).  Running maxima and counts are
 exact in any order.  This module sits below quad_analysis, so the formulas are restated
 here; the test is what ties them to the registry.
 """
@@ -53,6 +56,14 @@ METRIC_NAMES = frozenset((
 RUN_FACTS = frozenset(('scenario', 'seed', 'parameter_hash'))
 
 
+def padded(b: int) -> int:
+    """The row length for ``b`` cases' rows: ``b + 8`` when ``b`` is a multiple of 16, so
+    that consecutive rows start in different L1 cache sets (rows of 1024 doubles, 8 KB
+    apart, all fall in one set: the kernels, which read and write ~60 rows at once, ran 4x
+    slower); the arrays are the first ``b`` columns of these rows."""
+    return b + 8 if b % 16 == 0 else b
+
+
 def _normalised(qx: Array, qy: Array, qz: Array, qw: Array) -> tuple[Array, ...]:
     n = np.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     return qx / n, qy / n, qz / n, qw / n
@@ -94,7 +105,8 @@ class StreamingMetrics:
         self.w1 = np.array([round(p['wind_end'] * _US) for p in params], dtype=np.int64)
         self.stamps = np.arange(last_step + 1, dtype=float) * float(dt)
         self.keys = np.round(self.stamps * _US).astype(np.int64)
-        self.series = np.zeros((last_step + 1, N_SERIES, n))
+        row = padded(n)
+        self.series = np.zeros((last_step + 1, N_SERIES, row))[:, :, :n]
         self.max_tilt = np.full(n, -np.inf)
         self.max_w = np.full(n, -np.inf)
         self.min_w = np.full(n, np.inf)
@@ -102,12 +114,15 @@ class StreamingMetrics:
         #: the inputs of up to BLOCK steps not yet in the series, and whether each case
         #: was flying at each of them
         self.block = max(1, min(BLOCK, BLOCK_ELEMENTS // max(n, 1)))
-        self.inputs = np.empty((self.block, _N_IN, n))
+        self.inputs = np.empty((self.block, _N_IN, row))[:, :, :n]
         self.active = np.empty((self.block, n), dtype=bool)
         self.block_start = 0
         self.filled = 0
         #: ``metrics_kernel`` when the compiled kernels are on, else None (the numpy path)
         self._kernel = kernels.kernel('metrics_kernel')
+        #: the kernel's flush: the arguments of the angle functions (6), the angles (4)
+        self.scratch = (np.empty((10, self.block, row))[:, :, :n] if self._kernel is not None
+                        else None)
 
     def step(self, k: int, v: Mapping[str, Any], active: Array) -> None:
         """Add step ``k`` from the step topics' rows (``engine`` names, (fields, B)): its
@@ -130,12 +145,18 @@ class StreamingMetrics:
         self.filled = j + 1
 
     def _flush(self) -> None:
-        """The series and running extremes of the kept steps."""
+        """The series and running extremes of the kept steps (``_kernel_flush`` when
+        the kernels are on: the same floats)."""
         n = self.filled
         if n == 0:
             return
         k0 = self.block_start
         s = self.series[k0:k0 + n]
+        if self._kernel is not None:
+            self._kernel_flush(n, s)
+            self.block_start = k0 + n
+            self.filled = 0
+            return
         inp = self.inputs[:n]
         active = self.active[:n]
         truth, ref = inp[:, _IN_TRUTH:_IN_TRUTH + 7], inp[:, _IN_REF:_IN_REF + 3]
@@ -180,6 +201,21 @@ class StreamingMetrics:
         self.min_w = np.minimum(self.min_w, np.where(on, w4, np.inf).min(axis=(0, 1)))
         self.block_start = k0 + n
         self.filled = 0
+
+    def _kernel_flush(self, n: int, s: Array) -> None:
+        """``_flush`` with ``metrics_kernel``: its arithmetic in two compiled passes, between
+        them numpy's arctan2 / arcsin / arccos on the same arguments (numpy's are faster
+        than libm's called one by one)."""
+        kern, scratch = self._kernel, self.scratch
+        assert kern is not None and scratch is not None
+        args, angles = scratch[:6, :n], scratch[6:, :n]
+        kern.flush_rows(self.inputs, self.active, n, s, self.mass, self.inertia, args,
+                        self.max_w, self.min_w, self.saturated)
+        np.arctan2(args[0], args[1], out=angles[0])
+        np.arcsin(args[2], out=angles[1])
+        np.arctan2(args[3], args[4], out=angles[2])
+        np.arccos(args[5], out=angles[3])
+        kern.flush_angles(self.inputs, self.active, n, s, angles, self.max_tilt)
 
     def finish(self, rows: Array, wall_time: float) -> list[dict[str, Any]]:
         """Per case, the flattened metrics of its first ``rows[i]`` steps (``{}`` if 0).

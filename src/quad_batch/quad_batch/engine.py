@@ -30,7 +30,7 @@ from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_common.steps import step_count
 from quad_control.reference_core import ReferenceCore
 
-from . import adapter
+from . import adapter, kernels
 from .measurement import measure
 from .metrics import StreamingMetrics
 from .mixed import MixedLaw
@@ -235,8 +235,21 @@ class _Lead:
 
     def __init__(self, plant: BatchPlant, sensor: Any) -> None:
         self.plant, self.sensor = plant, sensor
+        #: ``lead_kernel`` when the compiled kernels are on (and the plant steps by its
+        #: kernel, which makes its own rotation: the fused odometry leaves none), else None
+        self._kernel = (kernels.kernel('lead_kernel') if plant.kernel_constants is not None
+                        else None)
 
     def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:
+        kern = self._kernel
+        if kern is not None:
+            truth = np.empty((13, self.plant.n))
+            mt, bad_t = kern.measure_truth(self.plant.state, truth)
+            odom = self.sensor.measure(k, truth)
+            if odom is truth:
+                return truth, odom, mt, mt, bad_t
+            mo, bad_o = kern.measure_row(odom)
+            return truth, odom, mt, mo, bad_t | bad_o
         truth = self.plant.odometry(np.empty((13, self.plant.n)))
         odom = self.sensor.measure(k, truth)
         mt, bad_t = measure(truth, self.plant.rotation_of_state())

@@ -14,6 +14,7 @@ import numpy as np
 
 from quad_sim.sensors import DRAWS_PER_STEP, SENSOR_STREAM, SENSORS, IdentitySensor, NoisySensor
 
+from . import kernels
 from .mirrors import mirrors
 from .plant import rotation
 
@@ -49,10 +50,24 @@ class BatchNoisy:
         self.biases = np.array([[b for bias in s.biases for b in bias] for s in sensors],
                                dtype=float).T.copy()                              # (12, B)
         self.rngs = [np.random.default_rng([s.seed, SENSOR_STREAM]) for s in sensors]
-        self.buffer = np.empty((BLOCK, DRAWS_PER_STEP, n))
+        #: ``lead_kernel`` when the compiled kernels are on, else None (the numpy path)
+        self._kernel = kernels.kernel('lead_kernel')
+        #: the block of draws: (BLOCK, 12, B) for the numpy path (a step's (12, B) rows
+        #: contiguous), (B, BLOCK, 12) for the kernel (each case's block contiguous, filled
+        #: by ``standard_normal(out=)`` as the shape call fills it; the kernel gathers)
+        self.buffer = (np.empty((n, BLOCK, DRAWS_PER_STEP)) if self._kernel is not None
+                       else np.empty((BLOCK, DRAWS_PER_STEP, n)))
         self.row = BLOCK
         self.next_k = 0
         self.history = np.empty((self.latency + 1, 13, n))
+
+    def _refill(self) -> None:
+        """The next block of each case's stream (kernel layout), when the last is used up."""
+        if self.row >= BLOCK:
+            buf = self.buffer
+            for i, rng in enumerate(self.rngs):
+                rng.standard_normal(out=buf[i])
+            self.row = 0
 
     def _draws(self) -> Array:
         if self.row >= BLOCK:
@@ -102,6 +117,9 @@ class BatchNoisy:
         if k != self.next_k:
             raise ValueError(f'sensor model called for step {k}, expected {self.next_k}')
         self.next_k += 1
+        kern = self._kernel
+        if kern is not None:
+            return self._measure_kernel(kern, k, truth)
         meas = self.corrupt(truth, self._draws())
         d = self.latency
         if d == 0:
@@ -112,6 +130,23 @@ class BatchNoisy:
         if self.scope == 'all':
             return late.copy()
         return _translation_from(late, meas)
+
+    def _measure_kernel(self, kern: Any, k: int, truth: Array) -> Array:
+        """``measure`` by ``lead_kernel``: the corrupted row written straight into its slot of
+        the history (the same floats as the numpy path's copy into it)."""
+        self._refill()
+        d = self.latency
+        meas = np.empty_like(truth) if d == 0 else self.history[k % (d + 1)]
+        kern.noisy(truth, self.buffer, self.row, self.sigmas, self.biases, meas)
+        self.row += 1
+        if d == 0:
+            return meas
+        late = self.history[max(k - d, 0) % (d + 1)]
+        if self.scope == 'all':
+            return late.copy()
+        out = np.empty_like(truth)
+        kern.translation_from(late, meas, out)
+        return out
 
 
 def _translation_from(late: Array, now: Array) -> Array:

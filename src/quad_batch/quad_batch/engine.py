@@ -231,7 +231,9 @@ def _run_checked(cases: Sequence[Params], record: bool) -> list[CaseResult]:
 
 
 class _Lead:
-    """The plant's lead outputs of a step: ground truth and odometry rows and their views."""
+    """The plant's lead outputs of a step: ground truth and odometry rows and their views.
+    With the lead kernel, the truth's view is a ``lead_kernel.Motion`` (its position and
+    world velocity: all the loop reads of it) unless the sensor hands the truth on."""
 
     def __init__(self, plant: BatchPlant, sensor: Any) -> None:
         self.plant, self.sensor = plant, sensor
@@ -243,12 +245,14 @@ class _Lead:
     def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:
         kern = self._kernel
         if kern is not None:
+            # the truth's measurement is read for its position and velocity only (the wind),
+            # unless the sensor hands the truth on: then it is the odometry's, made in full
             truth = np.empty((13, self.plant.n))
-            mt, bad_t = kern.measure_truth(self.plant.state, truth)
+            mt, bad_t = kern.truth_motion(self.plant.state, truth)
             odom = self.sensor.measure(k, truth)
-            if odom is truth:
-                return truth, odom, mt, mt, bad_t
             mo, bad_o = kern.measure_row(odom)
+            if odom is truth:
+                return truth, odom, mo, mo, bad_o
             return truth, odom, mt, mo, bad_t | bad_o
         truth = self.plant.odometry(np.empty((13, self.plant.n)))
         odom = self.sensor.measure(k, truth)

@@ -10,10 +10,13 @@ loop over the cases on plain float64 scalars, in the numpy path's order of opera
   one (``M_ROWS``, B) array (``M_VELOCITY`` .. ``M_ROTATION``: velocity, Euler angles, Euler
   rates, the nine rotation entries) and the (B,) bad mask.  The position and body rates are
   the row's own rows and the thrust axis the rotation's third column, as in the numpy path
-  (``measurement.from_rows`` builds the ``Measurement``).
-* ``truth``: ``BatchPlant.odometry`` of the plant's (13, B) state, then ``measure`` of that
-  row, in one pass (the rotation made once: the numpy path passes the odometry's rotation to
-  ``measure``, the same nine expressions of the same quaternion).
+  (``measurement`` builds the ``Measurement`` of them).
+* ``truth_velocity``: ``BatchPlant.odometry`` of the plant's (13, B) state, fused with the
+  part of ``measure`` of that row the engine reads when the sensor is not the identity: the
+  world velocity and the bad mask (the same verdict: the Euler rates' finiteness is settled
+  without the angles while the body rates are below ``RATE_BOUND``).  The rotation is made
+  once (the numpy path passes the odometry's rotation to ``measure``: the same nine
+  expressions of the same quaternion).
 * ``noisy``: ``sensors.BatchNoisy.corrupt`` with the step's 12 normals read from the per-case
   (B, BLOCK, 12) draw buffer (each case's block contiguous, as ``standard_normal`` fills it).
 * ``translation_from``: ``sensors._translation_from``.
@@ -32,6 +35,7 @@ the quaternion).  ``error_model='numpy'``: a division by zero gives inf / NaN as
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -43,6 +47,12 @@ from .jit import jit as _jit
 #: rotation row-major (9)
 M_VELOCITY, M_EULER, M_EULER_RATES, M_ROTATION = 0, 3, 6, 9
 M_ROWS = 18
+
+#: Body rates below this in magnitude give finite Euler rates on a row that passed its own
+#: checks (finite, quaternion norm within 1e-6 of 1): then every rotation entry is at most
+#: about 3, the clamped pitch at most the double nearest pi/2, so |tan(pitch)| and
+#: 1 / cos(pitch) at most about 1.7e16, and each rate at most about 1e297.
+RATE_BOUND = 1e280
 
 
 @_jit(inline='always')
@@ -57,23 +67,47 @@ def _rotation(qw, qx, qy, qz):
 
 
 @_jit(inline='always')
-def _measure_case(row, i, rot, out, bad, tol):
-    """``measurement.measure`` of case ``i`` of ``row`` with its rotation ``rot``."""
-    finite = True
+def _odometry_case(state, row, i):
+    """``BatchPlant.odometry`` of case ``i`` of ``state`` into ``row``; its rotation."""
+    qw, qx, qy, qz = state[6, i], state[7, i], state[8, i], state[9, i]
+    rot = _rotation(qw, qx, qy, qz)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    vx, vy, vz = state[3, i], state[4, i], state[5, i]
+    row[0, i], row[1, i], row[2, i] = state[0, i], state[1, i], state[2, i]
+    row[3, i], row[4, i], row[5, i], row[6, i] = qx, qy, qz, qw
+    row[7, i] = r00 * vx + r10 * vy + r20 * vz
+    row[8, i] = r01 * vx + r11 * vy + r21 * vz
+    row[9, i] = r02 * vx + r12 * vy + r22 * vz
+    row[10, i], row[11, i], row[12, i] = state[10, i], state[11, i], state[12, i]
+    return rot
+
+
+@_jit(inline='always')
+def _checked(row, i, rot, tol):
+    """The row's own checks (every field finite, unit quaternion) and its world velocity:
+    (bad so far, vx, vy, vz)."""
+    b = False
     for j in range(13):
         if not math.isfinite(row[j, i]):
-            finite = False
-    b = not finite
+            b = True
     qx, qy, qz, qw = row[3, i], row[4, i], row[5, i], row[6, i]
-    vbx, vby, vbz = row[7, i], row[8, i], row[9, i]
-    p, q, r = row[10, i], row[11, i], row[12, i]
     norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(norm - 1.0) > tol:
         b = True
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    vbx, vby, vbz = row[7, i], row[8, i], row[9, i]
     v0 = r00 * vbx + r01 * vby + r02 * vbz
     v1 = r10 * vbx + r11 * vby + r12 * vbz
     v2 = r20 * vbx + r21 * vby + r22 * vbz
+    if not (math.isfinite(v0) and math.isfinite(v1) and math.isfinite(v2)):
+        b = True
+    return b, v0, v1, v2
+
+
+@_jit(inline='always')
+def _angles_rates(rot, p, q, r):
+    """Roll, pitch, yaw and their rates from the rotation and the body rates."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     roll = math.atan2(r21, r22)
     m20 = -r20
     sin_pitch = m20 if m20 < 1.0 else 1.0
@@ -85,10 +119,19 @@ def _measure_case(row, i, rot, out, bad, tol):
     roll_rate = p + sr * tp * q + cr * tp * r
     pitch_rate = cr * q - sr * r
     yaw_rate = (sr * q + cr * r) / cp
-    if not (math.isfinite(v0) and math.isfinite(v1) and math.isfinite(v2)
-            and math.isfinite(roll_rate) and math.isfinite(pitch_rate)
+    return roll, pitch, yaw, roll_rate, pitch_rate, yaw_rate
+
+
+@_jit(inline='always')
+def _measure_case(row, i, rot, out, bad, tol):
+    """``measurement.measure`` of case ``i`` of ``row`` with its rotation ``rot``."""
+    b, v0, v1, v2 = _checked(row, i, rot, tol)
+    roll, pitch, yaw, roll_rate, pitch_rate, yaw_rate = _angles_rates(
+        rot, row[10, i], row[11, i], row[12, i])
+    if not (math.isfinite(roll_rate) and math.isfinite(pitch_rate)
             and math.isfinite(yaw_rate)):
         b = True
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     out[0, i], out[1, i], out[2, i] = v0, v1, v2
     out[3, i], out[4, i], out[5, i] = roll, pitch, yaw
     out[6, i], out[7, i], out[8, i] = roll_rate, pitch_rate, yaw_rate
@@ -107,35 +150,23 @@ def measure(row, out, bad, tol):
 
 
 @_jit()
-def truth(state, row, out, bad, tol):
-    """``BatchPlant.odometry`` of ``state`` into ``row`` (13, B), then ``measure`` of it."""
+def truth_velocity(state, row, velocity, bad, tol, rate_bound):
+    """``truth`` 's row, world velocity (3, B) and bad mask, without the Euler angles and
+    rates: their finiteness (part of the bad verdict) is settled without them when the row
+    is bad already or its body rates are below ``rate_bound`` in magnitude (``RATE_BOUND``:
+    then they are finite), else they are computed as ``measure`` computes them."""
     for i in range(state.shape[1]):
-        qw, qx, qy, qz = state[6, i], state[7, i], state[8, i], state[9, i]
-        rot = _rotation(qw, qx, qy, qz)
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
-        vx, vy, vz = state[3, i], state[4, i], state[5, i]
-        row[0, i], row[1, i], row[2, i] = state[0, i], state[1, i], state[2, i]
-        row[3, i], row[4, i], row[5, i], row[6, i] = qx, qy, qz, qw
-        row[7, i] = r00 * vx + r10 * vy + r20 * vz
-        row[8, i] = r01 * vx + r11 * vy + r21 * vz
-        row[9, i] = r02 * vx + r12 * vy + r22 * vz
-        row[10, i], row[11, i], row[12, i] = state[10, i], state[11, i], state[12, i]
-        _measure_case(row, i, rot, out, bad, tol)
-
-
-@_jit()
-def odometry(state, row):
-    """``BatchPlant.odometry`` of ``state`` into ``row`` (13, B)."""
-    for i in range(state.shape[1]):
-        qw, qx, qy, qz = state[6, i], state[7, i], state[8, i], state[9, i]
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation(qw, qx, qy, qz)
-        vx, vy, vz = state[3, i], state[4, i], state[5, i]
-        row[0, i], row[1, i], row[2, i] = state[0, i], state[1, i], state[2, i]
-        row[3, i], row[4, i], row[5, i], row[6, i] = qx, qy, qz, qw
-        row[7, i] = r00 * vx + r10 * vy + r20 * vz
-        row[8, i] = r01 * vx + r11 * vy + r21 * vz
-        row[9, i] = r02 * vx + r12 * vy + r22 * vz
-        row[10, i], row[11, i], row[12, i] = state[10, i], state[11, i], state[12, i]
+        rot = _odometry_case(state, row, i)
+        b, v0, v1, v2 = _checked(row, i, rot, tol)
+        p, q, r = row[10, i], row[11, i], row[12, i]
+        if not b and not (abs(p) < rate_bound and abs(q) < rate_bound
+                          and abs(r) < rate_bound):
+            _, _, _, roll_rate, pitch_rate, yaw_rate = _angles_rates(rot, p, q, r)
+            if not (math.isfinite(roll_rate) and math.isfinite(pitch_rate)
+                    and math.isfinite(yaw_rate)):
+                b = True
+        velocity[0, i], velocity[1, i], velocity[2, i] = v0, v1, v2
+        bad[i] = b
 
 
 @_jit()
@@ -198,6 +229,15 @@ def translation_from(late, now, out):
             out[j, i] = now[j, i]
 
 
+class Motion(NamedTuple):
+    """The position and world velocity of a ``Measurement`` (its first two fields): what the
+    engine reads of the truth's measurement when the sensor is not the identity (the wind's
+    inputs)."""
+
+    position: tuple[np.ndarray, np.ndarray, np.ndarray]
+    velocity: tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
 def measurement(row: np.ndarray, out: np.ndarray) -> Measurement:
     """The ``Measurement`` of ``row`` (13, B) from ``measure`` 's output ``out`` (M_ROWS, B):
     (B,) views, the position and body rates the row's rows, the thrust axis the rotation's
@@ -216,10 +256,12 @@ def measure_row(row: np.ndarray) -> tuple[Measurement, np.ndarray]:
     return measurement(row, out), bad
 
 
-def measure_truth(state: np.ndarray, row: np.ndarray) -> tuple[Measurement, np.ndarray]:
-    """``BatchPlant.odometry(row)`` of ``state`` and ``measurement.measure`` of it by the
-    kernel (fresh measurement arrays; ``row`` (13, B) written)."""
+def truth_motion(state: np.ndarray, row: np.ndarray) -> tuple[Motion, np.ndarray]:
+    """``BatchPlant.odometry(row)`` of ``state`` by the kernel, the position and world
+    velocity of ``measurement.measure`` of it and its bad mask (the same verdict), without
+    the Euler angles and rates (``truth_velocity``)."""
     n = row.shape[1]
-    out, bad = np.empty((M_ROWS, n)), np.empty(n, dtype=np.bool_)
-    truth(state, row, out, bad, QUATERNION_NORM_TOLERANCE)
-    return measurement(row, out), bad
+    velocity, bad = np.empty((3, n)), np.empty(n, dtype=np.bool_)
+    truth_velocity(state, row, velocity, bad, QUATERNION_NORM_TOLERANCE, RATE_BOUND)
+    return Motion((row[0], row[1], row[2]), (velocity[0], velocity[1], velocity[2])), bad
+

@@ -91,7 +91,12 @@ def _rows(rng: np.random.Generator, n: int = B) -> np.ndarray:
         {3: 0.0, 4: s, 5: 0.0, 6: s},                             # pitch +90: clamp
         {3: 0.0, 4: -s, 5: 0.0, 6: s},                            # pitch -90
         {3: s * 1e-9, 4: s, 5: 0.0, 6: s, 10: 1e300, 11: 1e300, 12: 1e300},
-        {4: s, 6: s, 11: 1e308, 12: -1e308},                      # rates overflow
+        {10: 1e285, 11: -1e285, 12: 1e285},                       # large, finite rates
+        {3: 0.0, 4: s, 5: 0.0, 6: s, 11: 1e285},
+        {10: 1e279, 11: -1e279, 12: 1e279},                       # below RATE_BOUND
+        {3: 0.0, 4: s, 5: 0.0, 6: s, 12: 1.2e292},  # pitch 90: the rates just overflow (bad)
+        {3: 0.0, 4: s, 5: 0.0, 6: s, 12: 1e292},    # ... and just do not
+        {3: 0.0, 4: s, 5: 0.0, 6: s, 11: 1e308, 12: -1e308},      # rates overflow
         {7: 1e308, 8: 1e308, 9: 1e308},                           # velocity overflows
         {3: 1.0, 4: 0.0, 5: 0.0, 6: 0.0},                         # roll 180
         {3: 0.0, 4: 0.0, 5: 1.0, 6: 0.0},                         # yaw 180
@@ -99,6 +104,7 @@ def _rows(rng: np.random.Generator, n: int = B) -> np.ndarray:
         {3: np.nan, 4: np.nan, 5: np.nan, 6: np.nan},
         {6: 0.0, 3: 0.0, 4: 0.0, 5: 0.0},                         # zero quaternion
     ]
+    # (a quaternion is set whole: the fields not named keep the random row's values)
     start = n - len(edges)
     assert start > n // 3
     for c, values in enumerate(edges):
@@ -136,8 +142,9 @@ def _numpy_plant(monkeypatch, n: int) -> BatchPlant:
 
 
 @pytest.mark.parametrize('seed', [1, 2])
-def test_fused_odometry_and_measure_equal_numpy(seed, monkeypatch):
-    """``truth``: ``BatchPlant.odometry`` then ``measure(truth, rotation_of_state())``."""
+def test_fused_odometry_and_truth_check_equal_numpy(seed, monkeypatch):
+    """``truth_motion``: ``BatchPlant.odometry``, then the position, world velocity and bad
+    mask of ``measure(truth, rotation_of_state())``."""
     rng = np.random.default_rng(seed)
     plant = _numpy_plant(monkeypatch, B)
     row = _rows(rng)
@@ -149,13 +156,17 @@ def test_fused_odometry_and_measure_equal_numpy(seed, monkeypatch):
     got_row = np.full((13, B), 7.0)
     with np.errstate(all='ignore'):
         plant.odometry(want_row)
-        want = numpy_measure(want_row, plant.rotation_of_state())
-        got = lead_kernel.measure_truth(state, got_row)
-        only_odometry = np.full((13, B), 7.0)
-        lead_kernel.odometry(state, only_odometry)
+        want, want_bad = numpy_measure(want_row, plant.rotation_of_state())
+        got, got_bad = lead_kernel.truth_motion(state, got_row)
     assert _unequal(got_row, want_row) == 0
-    assert _unequal(only_odometry, want_row) == 0
-    _assert_same(got, want, 'odometry + measure')
+    assert got._fields == Measurement._fields[:2]
+    for j in range(3):
+        assert _unequal(got.position[j], want.position[j]) == 0
+        assert _unequal(got.velocity[j], want.velocity[j]) == 0
+    assert (got_bad == want_bad).all(), np.flatnonzero(got_bad != want_bad)
+    # rates past RATE_BOUND: the Euler rates were computed, some finite, some not
+    big = (np.abs(want_row[10:13]) >= lead_kernel.RATE_BOUND).any(axis=0)
+    assert (big & want_bad).any() and (big & ~want_bad).any()
 
 
 def _sensor_params(rng: np.random.Generator, n: int, latency: int, scope: str) -> list[dict]:
@@ -244,6 +255,7 @@ def test_lead_equals_numpy(sensor, monkeypatch):
     """``engine._Lead`` with the kernels (fused odometry and measure, kernel sensor) against
     the numpy lead, on a kernel plant whose state is set each step."""
     rng = np.random.default_rng(9)
+    monkeypatch.delenv(kernels.ENV, raising=False)      # on, even in a QUAD_BATCH_KERNELS=0 run
     plant = BatchPlant(plant_configs([node_parameters('plant', {})] * B))
     assert plant.kernel_constants is not None
     if sensor == 'noisy':
@@ -266,11 +278,18 @@ def test_lead_equals_numpy(sensor, monkeypatch):
             want = lead_a(k)
             got = lead_b(k)
             assert _unequal(got[0], want[0]) == 0 and _unequal(got[1], want[1]) == 0
-            _assert_same((got[2], got[4]), (want[2], want[4]), f'lead {k}')
             _assert_same((got[3], got[4]), (want[3], want[4]), f'lead {k} odometry')
+            if sensor == 'identity':
+                assert got[2] is got[3]
+            else:       # the truth's view: position and velocity (what the wind reads)
+                assert isinstance(got[2], lead_kernel.Motion)
+                for j in range(3):
+                    assert _unequal(got[2].position[j], want[2].position[j]) == 0
+                    assert _unequal(got[2].velocity[j], want[2].velocity[j]) == 0
             assert (got[1] is got[0]) == (want[1] is want[0]) == (sensor == 'identity')
 
 
-def test_the_lead_kernel_is_registered():
+def test_the_lead_kernel_is_registered(monkeypatch):
+    monkeypatch.delenv(kernels.ENV, raising=False)
     assert 'lead_kernel' in kernels.KERNEL_MODULES
     assert kernels.kernel('lead_kernel') is lead_kernel

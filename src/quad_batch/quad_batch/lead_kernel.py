@@ -151,10 +151,11 @@ def measure(row, out, bad, tol):
 
 @_jit()
 def truth_velocity(state, row, velocity, bad, tol, rate_bound):
-    """``truth`` 's row, world velocity (3, B) and bad mask, without the Euler angles and
-    rates: their finiteness (part of the bad verdict) is settled without them when the row
-    is bad already or its body rates are below ``rate_bound`` in magnitude (``RATE_BOUND``:
-    then they are finite), else they are computed as ``measure`` computes them."""
+    """``BatchPlant.odometry`` of ``state`` into ``row`` (13, B), and the world velocity
+    (3, B) and bad mask of ``measure`` of that row, without the Euler angles and rates: their
+    finiteness (part of the bad verdict) is settled without them when the row is bad already
+    or its body rates are below ``rate_bound`` in magnitude (``RATE_BOUND``: then they are
+    finite), else they are computed as ``measure`` computes them."""
     for i in range(state.shape[1]):
         rot = _odometry_case(state, row, i)
         b, v0, v1, v2 = _checked(row, i, rot, tol)

@@ -4,7 +4,8 @@
 case draws its 12 standard normals per step from its own ``default_rng([seed,
 SENSOR_STREAM])``, in blocks of ``BLOCK`` steps per case (the same stream as the scalar
 model's 1024-step blocks; ``test_streams`` checks it), biases and sigmas per case, the
-latency and its scope the batch's.
+latency and its scope the batch's.  With the compiled kernels on, ``BatchNoisy`` corrupts
+and applies the latency scope in ``lead_kernel`` (the same floats, the same streams).
 """
 from __future__ import annotations
 

@@ -21,7 +21,7 @@ _OFF = frozenset({'0', 'off', 'false', 'no'})
 
 #: The kernel modules of ``quad_batch`` (each imports numba at its top, and calls only what
 #: it defines itself: numba keys a function's cache on its own file's contents).
-KERNEL_MODULES = ('plant_kernel',)
+KERNEL_MODULES = ('plant_kernel', 'wind_kernel', 'check_kernel')
 
 
 @functools.lru_cache(maxsize=None)

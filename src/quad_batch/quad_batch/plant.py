@@ -203,6 +203,9 @@ class BatchPlant:
         #: above (the same floats)
         self._kernel = kernels.plant_kernel()
         self.kernel_constants = self._kernel.pack(self) if self._kernel is not None else None
+        #: ``check_kernel`` for ``check`` when the kernels are on, else None; its work arrays
+        self._check_kernel = kernels.kernel('check_kernel')
+        self._check_work = (np.empty(self.n, dtype=np.int64), np.empty(self.n), np.empty(self.n))
         self.state = np.empty((13, self.n))
         self.rotor_speeds = np.empty((4, self.n))
         #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
@@ -478,6 +481,8 @@ class BatchPlant:
     def check(self) -> tuple[Array, list[str | None]]:
         """``Plant._check`` over the batch on the new state: ground contact clamps the state;
         returns the failed mask and, per case, the failure text (None = fine)."""
+        if self._check_kernel is not None:
+            return self._checked_by_kernel(self._check_kernel)
         s = self.state
         finite = np.isfinite(s).all(axis=0)
         ground = finite & (s[2] < 0.0)
@@ -487,8 +492,7 @@ class BatchPlant:
             speed = np.sqrt(s[3] ** 2 + s[4] ** 2 + s[5] ** 2)
             crash = ground & (speed > self.crash_speed)
             for i in np.flatnonzero(crash):
-                reasons[i] = (f'ground contact at {float(speed[i]):.2f} m/s (crash speed '
-                              f'{self.configs[i].crash_speed:g} m/s)')
+                reasons[i] = self._crash_text(i, float(speed[i]))
             failed |= crash
             s[2:6, ground] = 0.0
         qx, qy = s[7], s[8]
@@ -497,11 +501,32 @@ class BatchPlant:
         tilt = np.arccos(np.where(cos_tilt > -1.0, cos_tilt, -1.0))
         tilted = finite & ~failed & (tilt > self.max_tilt)
         for i in np.flatnonzero(tilted):
-            reasons[i] = (f'tilt {math.acos(max(-1.0, min(1.0, float(cos_tilt[i])))):.2f} rad '
-                          f'beyond max_tilt_crash = {self.configs[i].max_tilt_crash:g} rad')
+            reasons[i] = self._tilt_text(i, float(cos_tilt[i]))
         for i in np.flatnonzero(~finite):
             reasons[i] = 'non-finite state'
         return failed | tilted, reasons
+
+    def _crash_text(self, i: int, speed: float) -> str:
+        return (f'ground contact at {speed:.2f} m/s (crash speed '
+                f'{self.configs[i].crash_speed:g} m/s)')
+
+    def _tilt_text(self, i: int, cos_tilt: float) -> str:
+        return (f'tilt {math.acos(max(-1.0, min(1.0, cos_tilt))):.2f} rad '
+                f'beyond max_tilt_crash = {self.configs[i].max_tilt_crash:g} rad')
+
+    def _checked_by_kernel(self, kernel: Any) -> tuple[Array, list[str | None]]:
+        """``check`` through ``check_kernel``: the same clamped state, mask and texts."""
+        code, speed, cos_tilt = self._check_work
+        failures = kernel.check(self, code, speed, cos_tilt)
+        reasons: list[str | None] = [None] * self.n
+        failed = code != kernel.FINE
+        if failures:
+            for i in np.flatnonzero(failed).tolist():
+                c = code[i]
+                reasons[i] = ('non-finite state' if c == kernel.NON_FINITE
+                              else self._crash_text(i, float(speed[i])) if c == kernel.CRASH
+                              else self._tilt_text(i, float(cos_tilt[i])))
+        return failed, reasons
 
 
 def plant_configs(params: Sequence[Mapping[str, Any]]) -> list[PlantConfig]:

@@ -21,6 +21,7 @@ import numpy as np
 from quad_wind.dryden import _C, _H_MAX_FT, _H_MIN_FT, _SQRT3, FEET, DrydenConfig
 from quad_wind.models import WIND_MODELS, dryden_mil, dryden_paper
 
+from . import kernels
 from .mirrors import mirrors
 from .unique import Broadcast
 
@@ -28,6 +29,8 @@ Array = np.ndarray
 
 #: Active steps of unit normals drawn per case at once.
 BLOCK = 256
+#: ``quad_wind.dryden``'s constants for ``wind_kernel`` (FEET, altitude bounds, sqrt(3), _C)
+_CONSTANTS = (FEET, _H_MIN_FT, _H_MAX_FT, _SQRT3, _C)
 
 
 def window_steps(params: Mapping[str, Any], last_step: int) -> tuple[int, ...]:
@@ -88,8 +91,8 @@ class BatchDryden:
         self.mil = form == 'mil'
         self.per_step = 5 if self.mil else 3
         self.dt = configs[0].time_step
-        self.w20 = np.array([c.w20 for c in configs])
-        self.vmin = np.array([c.min_airspeed for c in configs])
+        self.w20 = np.array([c.w20 for c in configs], dtype=float)
+        self.vmin = np.array([c.min_airspeed for c in configs], dtype=float)
         self.mean = np.array([c.mean_wind for c in configs], dtype=float).T.copy()
         cs = []
         for c in configs:
@@ -102,21 +105,29 @@ class BatchDryden:
         self.rngs = [np.random.default_rng(c.seed) for c in configs]
         self.y = np.zeros((5, self.n))        # yu, yv, yw, xv, xw
         self.zero = True
-        self.buffer = np.empty((BLOCK, self.per_step, self.n))
+        #: each case's next BLOCK active steps of normals, contiguous per case (its generator
+        #: writes them in place; a (BLOCK, per_step, B) layout cost a strided write per case)
+        self.buffer = np.empty((self.n, BLOCK * self.per_step))
         self.row = BLOCK
         self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
+        #: ``wind_kernel`` when the compiled kernels are on (``kernels.kernel``), else None
+        self._kernel = kernels.kernel('wind_kernel')
 
-    def _normals(self) -> Array:
-        """The (per_step, B) unit normals of the next active step of every case."""
+    def _next_base(self) -> int:
+        """The buffer column of the next active step's first normal (refilled per BLOCK)."""
         if self.row >= BLOCK:
-            per = self.per_step
             buf = self.buffer
             for i, rng in enumerate(self.rngs):
-                buf[:, :, i] = rng.standard_normal(BLOCK * per).reshape(BLOCK, per)
+                rng.standard_normal(out=buf[i])
             self.row = 0
-        r = self.buffer[self.row]
+        base = self.row * self.per_step
         self.row += 1
-        return r
+        return base
+
+    def _normals(self) -> Array:
+        """The (per_step, B) unit normals of the next active step of every case (a view)."""
+        base = self._next_base()
+        return self.buffer[:, base:base + self.per_step].T
 
     def _coefficients(self, h: Array, v: Array) -> tuple[Array, ...]:
         d = 0.177 + 0.000823 * h
@@ -142,6 +153,9 @@ class BatchDryden:
             z0 = np.zeros(self.n)
             return (*self.mean_out, z0, z0, z0)
         self.zero = False
+        if self._kernel is not None:
+            out = self._kernel.step(self, self._next_base(), position, velocity, _CONSTANTS)
+            return (out[0], out[1], out[2], out[3], out[4], out[5])
         h = position[2] / FEET
         h = np.where(h < _H_MIN_FT, _H_MIN_FT, np.where(h > _H_MAX_FT, _H_MAX_FT, h))
         mean = self.mean

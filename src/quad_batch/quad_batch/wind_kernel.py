@@ -1,0 +1,155 @@
+"""``BatchDryden.step`` (an active step) as one numba kernel: the same floats, bit for bit.
+
+Imported only through ``quad_batch.kernels`` (it imports numba at the top): ``BatchDryden``
+calls ``step`` here when ``kernels.kernel('wind_kernel')`` gives this module, and its numpy
+path otherwise.
+
+``dryden_step`` is one loop over the cases.  Inside it, the numpy path's arithmetic
+(``quad_batch.wind``: the altitude clamp, the airspeed, ``_coefficients``,
+``_first_order``, ``_second_order``, ``_sinh_minus_x``, the filter update and the rotation
+to the world frame) is written out on plain float64 scalars in the same order of operations
+(``a + b + c`` is ``(a + b) + c``, nothing re-associated, each ``np.where`` restated with the
+same comparison so NaN goes the same way).  ``quad_wind.dryden``'s constants (``FEET``, the
+altitude bounds, ``sqrt(3)``, ``2 - sqrt(3)``) come in as arguments from ``quad_batch.wind``,
+so they are the very floats of the scalar model.
+
+* No ``fastmath``, no ``parallel`` (``quad_batch.jit``): no FMA, no re-ordering.
+* The helpers are restated here (``_first_order``, ``_second_order``, ``_sinh_minus_x``),
+  inlined at numba's IR level (``inline='always'``), and the kernel calls nothing defined
+  in another file: numba keys its cache on this file's contents only.
+* ``math.exp`` / ``expm1`` / ``sinh`` / ``sqrt`` and ``**`` (``pow``) are libm's, as numpy's
+  and Python's on this machine (``test_wind_kernel`` holds the kernel to the numpy path).
+* The unit normals are read from the (B, BLOCK * per_step) buffer of ``BatchDryden``
+  (each case's block contiguous, as its generator wrote it), at column ``base + j``.
+"""
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
+
+from .jit import jit as _jit
+
+if TYPE_CHECKING:   # pragma: no cover
+    from .wind import BatchDryden
+
+
+@_jit(inline='always')
+def _first_order(sigma, time_constant, dt):
+    """``wind._first_order`` on scalars."""
+    a = dt / time_constant
+    return math.exp(-a), sigma * math.sqrt(-math.expm1(-2.0 * a))
+
+
+@_jit(inline='always')
+def _sinh_minus_x(x):
+    """``wind._sinh_minus_x`` on one element: its series while ``term > 1e-17 total`` and
+    ``x < 0.5`` (a NaN runs no term), ``sinh(x) - x`` where ``x >= 0.5``."""
+    if x >= 0.5:
+        return math.sinh(x) - x
+    x2 = x * x
+    term = x * x2 / 6.0
+    total = term
+    if x < 0.5:
+        n = 3
+        while term > 1e-17 * total:
+            term = term * (x2 / ((n + 1) * (n + 2)))
+            total = total + term
+            n += 2
+    return total
+
+
+@_jit(inline='always')
+def _second_order(sigma, tau, dt, c):
+    """``wind._second_order`` on scalars (``c``: ``quad_wind.dryden._C``)."""
+    th = dt / tau
+    e1 = math.exp(-th)
+    e2 = e1 * e1
+    f11, f12, f21, f22 = e1 * (1.0 - th), e1 * th, -e1 * th, e1 * (1.0 + th)
+    one_m_e2 = -math.expm1(-2.0 * th)
+    q11 = one_m_e2 + e2 * th * (1.0 - c * th)
+    q12 = 0.5 * one_m_e2 + e2 * th * ((1.0 - c) - c * th)
+    sm = _sinh_minus_x(th)
+    det = c * c * e2 * sm * (sm + 2.0 * th)
+    l11 = math.sqrt(q11)
+    return (f11, f12, f21, f22, sigma * l11, sigma * q12 / l11, sigma * math.sqrt(det / q11))
+
+
+@_jit()
+def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, w20, vmin, mx, my, mz, cs, sn,
+                dt, feet, h_min, h_max, sqrt3, c2):
+    """One active step of every case: ``out`` (6, B) gets (vx, vy, vz, u, v, w) of the
+    current state ``y`` (5, B: yu, yv, yw, xv, xw), then ``y`` advances with this step's
+    coefficients and the normals ``buf[:, base:base + per_step]``."""
+    n = y.shape[1]
+    for i in range(n):
+        h = z[i] / feet
+        if h < h_min:
+            h = h_min
+        elif h > h_max:
+            h = h_max
+        ax = vx[i] - mx[i]
+        ay = vy[i] - my[i]
+        az = vz[i] - mz[i]
+        v = math.sqrt(ax * ax + ay * ay + az * az)
+        if v < vmin[i]:
+            v = vmin[i]
+        # _coefficients
+        d = 0.177 + 0.000823 * h
+        lu = h / d ** 1.2
+        sw = 0.1 * w20[i]
+        lv, lw, suv = 0.5 * lu, 0.5 * h, sw / d ** 0.4
+        lu, lv, lw = lu * feet, lv * feet, lw * feet
+        pu, qu = _first_order(suv, lu / v, dt)
+        yu, yv, yw = y[0, i], y[1, i], y[2, i]
+        r0 = buf[i, base]
+        if mil:
+            a11, a12, a21, a22, b11, b21, b22 = _second_order(suv, 2.0 * lv / v, dt, c2)
+            c11, c12, c21, c22, d11, d21, d22 = _second_order(sw, 2.0 * lw / v, dt, c2)
+            xv, xw = y[3, i], y[4, i]
+            r1, r2, r3, r4 = buf[i, base + 1], buf[i, base + 2], buf[i, base + 3], \
+                buf[i, base + 4]
+            y[0, i] = pu * yu + qu * r0
+            y[1, i] = a11 * yv + a12 * xv + b11 * r1
+            y[3, i] = a21 * yv + a22 * xv + b21 * r1 + b22 * r2
+            y[2, i] = c11 * yw + c12 * xw + d11 * r3
+            y[4, i] = c21 * yw + c22 * xw + d21 * r3 + d22 * r4
+        else:
+            k = 2.0 / (sqrt3 * v)
+            pv, qv = _first_order(suv, k * lv, dt)
+            pw, qw = _first_order(sw, k * lw, dt)
+            y[0, i] = pu * yu + qu * r0
+            y[1, i] = pv * yv + qv * buf[i, base + 1]
+            y[2, i] = pw * yw + qw * buf[i, base + 2]
+        c, s = cs[i], sn[i]
+        out[0, i] = mx[i] + c * yu - s * yv
+        out[1, i] = my[i] + s * yu + c * yv
+        out[2, i] = mz[i] + yw
+        out[3, i] = yu
+        out[4, i] = yv
+        out[5, i] = yw
+
+
+def _row(x: Any, n: int) -> np.ndarray:
+    """``x`` as a contiguous float64 (n,) array (a view when it already is one)."""
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape != (n,) or not a.flags.c_contiguous:
+        a = np.ascontiguousarray(np.broadcast_to(a, (n,)))
+    return a
+
+
+def step(wind: 'BatchDryden', base: int, position: Sequence[Any], velocity: Sequence[Any],
+         constants: tuple[float, float, float, float, float]) -> np.ndarray:
+    """An active step of ``wind`` through ``dryden_step``: ``wind.y`` in place; returns the
+    new (6, B) rows (vx, vy, vz, u, v, w).  ``constants``: (FEET, the altitude bounds in
+    feet, sqrt(3), 2 - sqrt(3)) of ``quad_wind.dryden``."""
+    n = wind.n
+    out = np.empty((6, n))
+    feet, h_min, h_max, sqrt3, c2 = constants
+    mean = wind.mean
+    dryden_step(wind.y, out, wind.buffer, base, wind.mil, _row(position[2], n),
+                _row(velocity[0], n), _row(velocity[1], n), _row(velocity[2], n),
+                wind.w20, wind.vmin, mean[0], mean[1], mean[2], wind.c, wind.s,
+                float(wind.dt), feet, h_min, h_max, sqrt3, c2)
+    return out

@@ -8,7 +8,9 @@ numpy path otherwise.
 non-finite state; ground contact of a finite state (``z < 0``: the speed
 ``sqrt(vx^2 + vy^2 + vz^2)`` against the crash speed, then z and the velocity set to 0);
 the tilt ``acos`` of the clamped ``1 - 2 (qx^2 + qy^2)`` against ``max_tilt`` for a finite
-case that did not crash.  Each comparison and clamp is the numpy path's ``np.where`` with
+case that did not crash (skipped where the cosine is clearly above the limit's, see
+``work``).  A state is finite when the sum of its components times 0.0 is 0 (an inf or NaN
+gives NaN): ``np.isfinite(s).all(axis=0)`` without a branch per component.  Each comparison and clamp is the numpy path's ``np.where`` with
 the same comparison (``x ** 2`` is numpy's square, ``x * x``).  It writes a code per case
 (``FINE``, ``NON_FINITE``, ``CRASH``, ``TILT``) and the speed and clamped cosine the failure
 texts print; the texts themselves are made in ``quad_batch.plant`` (one place for both
@@ -31,19 +33,17 @@ FINE, NON_FINITE, CRASH, TILT = 0, 1, 2, 3
 
 
 @_jit()
-def check_state(S, crash_speed, max_tilt, code, speed, cos_tilt):
+def check_state(S, crash_speed, max_tilt, level, code, speed, cos_tilt):
     """Codes, speeds and clamped cosines of the (13, B) state ``S`` into the (B,) arrays
     ``code``, ``speed``, ``cos_tilt``; ground contact clamps ``S``; returns how many cases
-    failed."""
+    failed.  ``level`` (B,): the cosines above which a case is not tilted (``work``)."""
     n = S.shape[1]
     failures = 0
     for i in range(n):
-        finite = True
+        zero = 0.0                          # x * 0.0 is +-0 for a finite x, NaN otherwise
         for r in range(13):
-            if not math.isfinite(S[r, i]):
-                finite = False
-                break
-        if not finite:
+            zero += S[r, i] * 0.0
+        if not zero == 0.0:
             code[i] = NON_FINITE
             failures += 1
             continue
@@ -65,7 +65,9 @@ def check_state(S, crash_speed, max_tilt, code, speed, cos_tilt):
         c = 1.0 - 2.0 * (qx * qx + qy * qy)
         c = c if c < 1.0 else 1.0
         cos_tilt[i] = c
-        if math.acos(c if c > -1.0 else -1.0) > max_tilt[i]:
+        if c > level[i]:
+            code[i] = FINE
+        elif math.acos(c if c > -1.0 else -1.0) > max_tilt[i]:
             code[i] = TILT
             failures += 1
         else:
@@ -73,7 +75,29 @@ def check_state(S, crash_speed, max_tilt, code, speed, cos_tilt):
     return failures
 
 
-def check(plant: 'BatchPlant', code: np.ndarray, speed: np.ndarray, cos_tilt: np.ndarray
-          ) -> int:
+#: the margin in cosine of ``work``'s levels (far above cos and acos's rounding errors)
+LEVEL_MARGIN = 1e-6
+
+
+def work(plant: 'BatchPlant') -> tuple[np.ndarray, ...]:
+    """The work arrays of ``check`` for ``plant``: (code, speed, cos_tilt) and the levels.
+
+    ``level[i] = cos(max_tilt) + LEVEL_MARGIN`` for a limit in [0, pi] (else 2: never): a
+    clamped cosine c above it has ``acos(c) < max_tilt`` for sure, so the kernel skips the
+    acos there (the verdict the numpy path's ``acos(c) > max_tilt`` gives).  Why: acos
+    falls at least as fast as its argument rises (``|acos'| >= 1``), so
+    ``acos(c) < max_tilt - (LEVEL_MARGIN - e)``, where e (a few 1e-16) bounds the rounding
+    of cos, of the sum and of libm's acos, all below 1 ulp."""
+    n = plant.n
+    m = np.asarray(plant.max_tilt, dtype=np.float64)
+    with np.errstate(invalid='ignore'):
+        ok = (m >= 0.0) & (m <= math.pi)
+        level = np.where(ok, np.cos(np.where(ok, m, 0.0)) + LEVEL_MARGIN, 2.0)
+    return np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), level
+
+
+def check(plant: 'BatchPlant', code: np.ndarray, speed: np.ndarray, cos_tilt: np.ndarray,
+          level: np.ndarray) -> int:
     """``check_state`` on ``plant.state`` (clamped in place) into the (B,) work arrays."""
-    return check_state(plant.state, plant.crash_speed, plant.max_tilt, code, speed, cos_tilt)
+    return check_state(plant.state, plant.crash_speed, plant.max_tilt, level, code, speed,
+                       cos_tilt)

@@ -205,7 +205,8 @@ class BatchPlant:
         self.kernel_constants = self._kernel.pack(self) if self._kernel is not None else None
         #: ``check_kernel`` for ``check`` when the kernels are on, else None; its work arrays
         self._check_kernel = kernels.kernel('check_kernel')
-        self._check_work = (np.empty(self.n, dtype=np.int64), np.empty(self.n), np.empty(self.n))
+        self._check_work = (self._check_kernel.work(self) if self._check_kernel is not None
+                            else ())
         self.state = np.empty((13, self.n))
         self.rotor_speeds = np.empty((4, self.n))
         #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
@@ -516,8 +517,8 @@ class BatchPlant:
 
     def _checked_by_kernel(self, kernel: Any) -> tuple[Array, list[str | None]]:
         """``check`` through ``check_kernel``: the same clamped state, mask and texts."""
-        code, speed, cos_tilt = self._check_work
-        failures = kernel.check(self, code, speed, cos_tilt)
+        code, speed, cos_tilt, level = self._check_work
+        failures = kernel.check(self, code, speed, cos_tilt, level)
         reasons: list[str | None] = [None] * self.n
         failed = code != kernel.FINE
         if failures:

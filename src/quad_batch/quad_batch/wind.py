@@ -112,6 +112,9 @@ class BatchDryden:
         self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
         #: ``wind_kernel`` when the compiled kernels are on (``kernels.kernel``), else None
         self._kernel = kernels.kernel('wind_kernel')
+        #: the kernel's per-case coefficient cache (``wind_kernel.cache``), made at its first
+        #: step
+        self.kernel_cache: tuple[Array, Array, Array] | None = None
 
     def _next_base(self) -> int:
         """The buffer column of the next active step's first normal (refilled per BLOCK)."""

@@ -19,6 +19,9 @@ so they are the very floats of the scalar model.
   in another file: numba keys its cache on this file's contents only.
 * ``math.exp`` / ``expm1`` / ``sinh`` / ``sqrt`` and ``**`` (``pow``) are libm's, as numpy's
   and Python's on this machine (``test_wind_kernel`` holds the kernel to the numpy path).
+* Per case the coefficients of the last altitude and airspeed are kept and reused while they
+  do not change (``DrydenWind`` does the same): in a hover below 10 ft at an airspeed under
+  ``min_airspeed`` no libm call is left.
 * The unit normals are read from the (B, BLOCK * per_step) buffer of ``BatchDryden``
   (each case's block contiguous, as its generator wrote it), at column ``base + j``.
 """
@@ -78,10 +81,17 @@ def _second_order(sigma, tau, dt, c):
 
 @_jit()
 def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, w20, vmin, mx, my, mz, cs, sn,
-                dt, feet, h_min, h_max, sqrt3, c2):
+                dt, feet, h_min, h_max, sqrt3, c2, hv, lengths, coef):
     """One active step of every case: ``out`` (6, B) gets (vx, vy, vz, u, v, w) of the
     current state ``y`` (5, B: yu, yv, yw, xv, xw), then ``y`` advances with this step's
-    coefficients and the normals ``buf[:, base:base + per_step]``."""
+    coefficients and the normals ``buf[:, base:base + per_step]``.
+
+    ``hv`` (2, B), ``lengths`` (B, 5), ``coef`` (B, 16): per case, the altitude and airspeed
+    of the last computed coefficients, the scale lengths and intensities of that altitude,
+    and the coefficients.  As ``DrydenWind._reparameterise`` they are recomputed only when h
+    (the lengths) or h or V (the coefficients) changed: the same pure functions of the same
+    floats, so a reuse gives the floats a recomputation would (a NaN never equals itself,
+    so it is always recomputed)."""
     n = y.shape[1]
     for i in range(n):
         h = z[i] / feet
@@ -95,18 +105,42 @@ def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, w20, vmin, mx, my, mz, cs
         v = math.sqrt(ax * ax + ay * ay + az * az)
         if v < vmin[i]:
             v = vmin[i]
-        # _coefficients
-        d = 0.177 + 0.000823 * h
-        lu = h / d ** 1.2
-        sw = 0.1 * w20[i]
-        lv, lw, suv = 0.5 * lu, 0.5 * h, sw / d ** 0.4
-        lu, lv, lw = lu * feet, lv * feet, lw * feet
-        pu, qu = _first_order(suv, lu / v, dt)
+        new_h = h != hv[0, i]
+        if new_h:                           # _coefficients: the lengths and intensities
+            d = 0.177 + 0.000823 * h
+            lu = h / d ** 1.2
+            sw = 0.1 * w20[i]
+            lv, lw, suv = 0.5 * lu, 0.5 * h, sw / d ** 0.4
+            lu, lv, lw = lu * feet, lv * feet, lw * feet
+            lengths[i, 0], lengths[i, 1], lengths[i, 2] = lu, lv, lw
+            lengths[i, 3], lengths[i, 4] = suv, sw
+            hv[0, i] = h
+        if new_h or v != hv[1, i]:          # _coefficients: the filters'
+            lu, lv, lw = lengths[i, 0], lengths[i, 1], lengths[i, 2]
+            suv, sw = lengths[i, 3], lengths[i, 4]
+            pu, qu = _first_order(suv, lu / v, dt)
+            coef[i, 0], coef[i, 1] = pu, qu
+            if mil:
+                a11, a12, a21, a22, b11, b21, b22 = _second_order(suv, 2.0 * lv / v, dt, c2)
+                c11, c12, c21, c22, d11, d21, d22 = _second_order(sw, 2.0 * lw / v, dt, c2)
+                coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5] = a11, a12, a21, a22
+                coef[i, 6], coef[i, 7], coef[i, 8] = b11, b21, b22
+                coef[i, 9], coef[i, 10], coef[i, 11], coef[i, 12] = c11, c12, c21, c22
+                coef[i, 13], coef[i, 14], coef[i, 15] = d11, d21, d22
+            else:
+                k = 2.0 / (sqrt3 * v)
+                pv, qv = _first_order(suv, k * lv, dt)
+                pw, qw = _first_order(sw, k * lw, dt)
+                coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5] = pv, qv, pw, qw
+            hv[1, i] = v
+        pu, qu = coef[i, 0], coef[i, 1]
         yu, yv, yw = y[0, i], y[1, i], y[2, i]
         r0 = buf[i, base]
         if mil:
-            a11, a12, a21, a22, b11, b21, b22 = _second_order(suv, 2.0 * lv / v, dt, c2)
-            c11, c12, c21, c22, d11, d21, d22 = _second_order(sw, 2.0 * lw / v, dt, c2)
+            a11, a12, a21, a22 = coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5]
+            b11, b21, b22 = coef[i, 6], coef[i, 7], coef[i, 8]
+            c11, c12, c21, c22 = coef[i, 9], coef[i, 10], coef[i, 11], coef[i, 12]
+            d11, d21, d22 = coef[i, 13], coef[i, 14], coef[i, 15]
             xv, xw = y[3, i], y[4, i]
             r1, r2, r3, r4 = buf[i, base + 1], buf[i, base + 2], buf[i, base + 3], \
                 buf[i, base + 4]
@@ -116,9 +150,7 @@ def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, w20, vmin, mx, my, mz, cs
             y[2, i] = c11 * yw + c12 * xw + d11 * r3
             y[4, i] = c21 * yw + c22 * xw + d21 * r3 + d22 * r4
         else:
-            k = 2.0 / (sqrt3 * v)
-            pv, qv = _first_order(suv, k * lv, dt)
-            pw, qw = _first_order(sw, k * lw, dt)
+            pv, qv, pw, qw = coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5]
             y[0, i] = pu * yu + qu * r0
             y[1, i] = pv * yv + qv * buf[i, base + 1]
             y[2, i] = pw * yw + qw * buf[i, base + 2]
@@ -129,6 +161,12 @@ def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, w20, vmin, mx, my, mz, cs
         out[3, i] = yu
         out[4, i] = yv
         out[5, i] = yw
+
+
+def cache(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The (hv, lengths, coef) coefficient cache of ``dryden_step`` for n cases, empty (NaN
+    altitudes and airspeeds: the first step computes every case's)."""
+    return np.full((2, n), np.nan), np.zeros((n, 5)), np.zeros((n, 16))
 
 
 def _row(x: Any, n: int) -> np.ndarray:
@@ -148,8 +186,11 @@ def step(wind: 'BatchDryden', base: int, position: Sequence[Any], velocity: Sequ
     out = np.empty((6, n))
     feet, h_min, h_max, sqrt3, c2 = constants
     mean = wind.mean
+    if wind.kernel_cache is None:
+        wind.kernel_cache = cache(n)
+    hv, lengths, coef = wind.kernel_cache
     dryden_step(wind.y, out, wind.buffer, base, wind.mil, _row(position[2], n),
                 _row(velocity[0], n), _row(velocity[1], n), _row(velocity[2], n),
                 wind.w20, wind.vmin, mean[0], mean[1], mean[2], wind.c, wind.s,
-                float(wind.dt), feet, h_min, h_max, sqrt3, c2)
+                float(wind.dt), feet, h_min, h_max, sqrt3, c2, hv, lengths, coef)
     return out

@@ -8,7 +8,8 @@ contact clamps it) must be equal.  The states cover every verdict and its edges:
 in any component; z = -0.0 (not below ground) and z < 0 at a speed below, exactly at and
 above the crash speed, or overflowing to inf; a crash that is also tilted (the crash is
 named); crash speeds equal to the case's speed and one ulp below it; tilts at 0 and pi, an
-overflowing ``qx * qx``, and limits equal to the case's own tilt and one ulp below it.
+overflowing ``qx * qx``, and limits equal to the case's own tilt and one ulp below it, at 0
+and pi, and outside [0, pi] (the kernel's shortcut for a clearly level case, off there).
 
 **Tolerance: exactly 0**: the state as int64 views (-0.0 against 0.0 counts; no NaN is
 written by the check, and the NaNs of the input are left as they are, so their bits are
@@ -32,12 +33,12 @@ B = 64
 ROUNDS = 60
 
 
-def _plants(monkeypatch) -> tuple[BatchPlant, BatchPlant]:
-    rng = np.random.default_rng(2)
-    params = [node_parameters('plant', {'crash_speed': float(rng.uniform(0.5, 4.0)),
-                                        'max_tilt_crash': float(rng.uniform(0.3, 3.0))})
-              for _ in range(B)]
-    configs = plant_configs(params)
+def _plants(crash_speed: np.ndarray, max_tilt: np.ndarray, monkeypatch
+            ) -> tuple[BatchPlant, BatchPlant]:
+    """A numpy and a kernel plant of B cases with these limits."""
+    base = node_parameters('plant', {})
+    configs = plant_configs([{**base, 'crash_speed': float(c), 'max_tilt_crash': float(m)}
+                             for c, m in zip(crash_speed, max_tilt)])
     monkeypatch.setenv(kernels.ENV, '0')
     a = BatchPlant(configs)
     monkeypatch.delenv(kernels.ENV)
@@ -67,6 +68,9 @@ def _state(rng: np.random.Generator, crash_speed: np.ndarray, max_tilt: np.ndarr
     s[3:6, 7] = (5.0, 0.0, 0.0)                         # crash and tilted: the crash
     s[6:10, 7] = (0.0, 1.0, 0.0, 0.0)
     s[2, 8:13] = 0.5                                    # above ground: the tilt cases
+    s[2, 21:27] = 0.5                                   # the limits of the levels' edges
+    s[6:10, 21:27] = ((0.0,), (0.6,), (0.8,), (0.0,))   # tilted, but for 24: level
+    s[6:10, 24] = (1.0, 0.0, 0.0, 0.0)
     s[6:10, 8] = (1.0, 0.0, 0.0, 0.0)                   # tilt 0
     s[6:10, 9] = (0.0, 1.0, 0.0, 0.0)                   # tilt pi
     s[7, 10] = 1e200                                    # qx * qx overflows: cos -inf
@@ -84,14 +88,16 @@ def _state(rng: np.random.Generator, crash_speed: np.ndarray, max_tilt: np.ndarr
 
 
 def test_check_equals_numpy_bit_for_bit(monkeypatch):
-    a, b = _plants(monkeypatch)
     rng = np.random.default_rng(9)
     seen: dict[str, int] = {}
     with np.errstate(all='ignore'):
         for _ in range(ROUNDS):
-            s = _state(rng, a.crash_speed, a.max_tilt)
-            b.max_tilt[:] = a.max_tilt
-            b.crash_speed[:] = a.crash_speed
+            crash_speed = rng.uniform(0.5, 4.0, B)
+            max_tilt = rng.uniform(0.3, 3.0, B)
+            max_tilt[21:24] = (0.0, math.pi, 1e-9)          # the levels' edges
+            max_tilt[24:27] = (-0.5, 4.0, np.nan)           # outside [0, pi]: no level
+            s = _state(rng, crash_speed, max_tilt)
+            a, b = _plants(crash_speed, max_tilt, monkeypatch)
             a.state[:] = s
             b.state[:] = s
             fa, ra = a.check()
@@ -109,6 +115,8 @@ def test_check_equals_numpy_bit_for_bit(monkeypatch):
             assert ra[7] is not None and ra[7].startswith('ground')
             assert ra[10] is not None and ra[10].startswith('tilt 3.14')
             assert ra[12] is not None and ra[12].startswith('tilt')
+            assert ra[21] is not None and ra[24] is not None     # level, limit <= 0
+            assert ra[22] is None and ra[25] is None and ra[26] is None
             assert (a.state[2:6, 4:8] == 0.0).all()
             fb &= False                             # the engine masks it in place: not
             b.state[:] = s                          # a work array of the next check
@@ -118,7 +126,24 @@ def test_check_equals_numpy_bit_for_bit(monkeypatch):
 
 
 def test_a_fine_batch_has_no_texts(monkeypatch):
-    a, b = _plants(monkeypatch)
+    a, b = _plants(np.full(B, 2.0), np.full(B, 1.4), monkeypatch)
     fa, ra = a.check()
     fb, rb = b.check()
     assert not fa.any() and not fb.any() and ra == rb == [None] * B
+
+
+def test_levels_skip_only_clear_cases():
+    """``check_kernel.work``'s level: a cosine above it is below the limit by far more than
+    acos's rounding; no level outside [0, pi]."""
+    from quad_batch import check_kernel
+    m = np.array([0.0, 1e-9, 0.3, 1.4, 3.0, math.pi, -0.5, 4.0, np.nan])
+
+    class Plant:
+        n = len(m)
+        max_tilt = m
+    level = check_kernel.work(Plant())[3]  # type: ignore[arg-type]
+    assert (level[6:] == 2.0).all()
+    for lv, lim in zip(level[:6], m[:6]):
+        c = np.nextafter(lv, 2.0)
+        if c <= 1.0:
+            assert math.acos(c) < lim - 0.9 * check_kernel.LEVEL_MARGIN

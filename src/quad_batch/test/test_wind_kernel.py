@@ -7,8 +7,10 @@ Two ``BatchDryden`` s of one batch, one made with the kernels on, one with
 two blocks of normals (``BLOCK`` refills); per-case gust intensity, mean wind (with and
 without a horizontal part), minimum airspeed and seed; altitudes below 10 ft and above
 1000 ft (both clamps), airspeeds below the minimum (its clamp) and of hundreds of m/s (the
-``mil`` filter's ``th >= 0.5`` branch of ``sinh(x) - x``, and its series below it); a few
-columns get NaN / inf / -0.0 inputs.  After every step the six output rows and the filter
+``mil`` filter's ``th >= 0.5`` branch of ``sinh(x) - x``, and its series below it);
+stretches of steps at one altitude, one airspeed or both (the kernel's reuse of its
+coefficients, and its recomputation when one of them changes); a few columns get NaN / inf /
+-0.0 inputs.  After every step the six output rows and the filter
 state are compared as int64 views of the float64 arrays.
 
 **Tolerance: exactly 0** on every value that is not a NaN: the same 64 bits, so -0.0 against
@@ -53,15 +55,24 @@ def _active(dt: float) -> list[int]:
     return [k for k in steps if not GAP[0] <= k * dt < GAP[1]]
 
 
-def _inputs(rng: np.random.Generator, k: int) -> tuple[np.ndarray, np.ndarray]:
+def _inputs(rng: np.random.Generator, k: int, mean: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray]:
     """(3, B) positions and velocities: clamps of altitude and airspeed, fast cases, and
-    NaN / inf / -0.0 in columns 1-4 from step 400."""
+    NaN / inf / -0.0 in columns 1-4 from step 400.  Columns 13-28 repeat their altitude or
+    airspeed over stretches of 25 steps (the kernel reuses its coefficients): 13-20 hover
+    below 10 ft with no airspeed (both repeat), 21-24 keep their altitude, 25-28 their
+    airspeed (under ``min_airspeed``)."""
     pos = rng.uniform(-5.0, 5.0, (3, B))
     pos[2] = rng.uniform(-1.0, 400.0, B)              # z: below 10 ft, above 1000 ft
     vel = rng.normal(0.0, 3.0, (3, B))
     pos[2, 6:12] = rng.uniform(-1.0, 20.0, 6)          # low and fast: th of the mil w
     vel[:, 6:12] *= rng.uniform(50.0, 400.0)          # filter above 0.5
     vel[:, 10] = 0.0                                   # airspeed |mean_z| < 1: below vmin
+    if k % 50 < 25:
+        pos[2, 13:21] = 1.0
+        vel[:, 13:21] = mean[:, 13:21]
+        pos[2, 21:25] = 50.0 + np.arange(4)
+        vel[:, 25:29] = mean[:, 25:29]
     if k >= 400:
         pos[2, 1] = np.nan
         vel[0, 2] = np.inf
@@ -95,11 +106,12 @@ def test_kernel_equals_numpy_bit_for_bit(form, monkeypatch):
     a, b = _winds(form, monkeypatch)
     assert len(a.active) > 2 * BLOCK
     rng = np.random.default_rng(3)
+    mean = np.array([p['mean_wind'] for p in _params()], dtype=float).T
     bad: dict[str, int] = {}
     fast = nan_steps = 0
     with np.errstate(all='ignore'):
         for k in range(STEPS + 1):
-            pos, vel = _inputs(rng, k)
+            pos, vel = _inputs(rng, k, mean)
             ra = a.step(k, tuple(pos), tuple(vel))
             rb = b.step(k, tuple(pos), tuple(vel))
             assert len(ra) == len(rb) == 6

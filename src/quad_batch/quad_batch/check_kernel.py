@@ -10,12 +10,13 @@ non-finite state; ground contact of a finite state (``z < 0``: the speed
 the tilt ``acos`` of the clamped ``1 - 2 (qx^2 + qy^2)`` against ``max_tilt`` for a finite
 case that did not crash (skipped where the cosine is clearly above the limit's, see
 ``work``).  A state is finite when the sum of its components times 0.0 is 0 (an inf or NaN
-gives NaN): ``np.isfinite(s).all(axis=0)`` without a branch per component.  Each comparison and clamp is the numpy path's ``np.where`` with
-the same comparison (``x ** 2`` is numpy's square, ``x * x``).  It writes a code per case
-(``FINE``, ``NON_FINITE``, ``CRASH``, ``TILT``) and the speed and clamped cosine the failure
-texts print; the texts themselves are made in ``quad_batch.plant`` (one place for both
-paths).  No fastmath, no parallel (``quad_batch.jit``); it calls nothing defined in another
-file (numba keys its cache on this file's contents only).
+gives NaN): ``np.isfinite(s).all(axis=0)`` without a branch per component.  Each comparison
+and clamp is the numpy path's ``np.where`` with the same comparison (``x ** 2`` is numpy's
+square, ``x * x``).  It writes a code per case (``FINE``, ``NON_FINITE``, ``CRASH``,
+``TILT``) and the speed and clamped cosine the failure texts print; the texts themselves are
+made in ``quad_batch.plant`` (one place for both paths).  No fastmath, no parallel
+(``quad_batch.jit``); it calls nothing defined in another file (numba keys its cache on this
+file's contents only).
 """
 from __future__ import annotations
 
@@ -40,10 +41,12 @@ def check_state(S, crash_speed, max_tilt, level, code, speed, cos_tilt):
     n = S.shape[1]
     failures = 0
     for i in range(n):
-        zero = 0.0                          # x * 0.0 is +-0 for a finite x, NaN otherwise
-        for r in range(13):
-            zero += S[r, i] * 0.0
-        if not zero == 0.0:
+        # x * 0.0 is +-0 for a finite x, NaN otherwise: a sum of them (in any order, here a
+        # tree, not a chain of 13 dependent additions) is 0 iff all 13 are finite
+        z0 = (S[0, i] * 0.0 + S[1, i] * 0.0) + (S[2, i] * 0.0 + S[3, i] * 0.0)
+        z1 = (S[4, i] * 0.0 + S[5, i] * 0.0) + (S[6, i] * 0.0 + S[7, i] * 0.0)
+        z2 = (S[8, i] * 0.0 + S[9, i] * 0.0) + (S[10, i] * 0.0 + S[11, i] * 0.0)
+        if not (z0 + z1) + (z2 + S[12, i] * 0.0) == 0.0:
             code[i] = NON_FINITE
             failures += 1
             continue

@@ -205,8 +205,8 @@ class BatchPlant:
         self.kernel_constants = self._kernel.pack(self) if self._kernel is not None else None
         #: ``check_kernel`` for ``check`` when the kernels are on, else None; its work arrays
         self._check_kernel = kernels.kernel('check_kernel')
-        self._check_work = (self._check_kernel.work(self) if self._check_kernel is not None
-                            else ())
+        self._check_work: tuple[Array, ...] = (
+            self._check_kernel.work(self) if self._check_kernel is not None else ())
         self.state = np.empty((13, self.n))
         self.rotor_speeds = np.empty((4, self.n))
         #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
@@ -493,7 +493,7 @@ class BatchPlant:
             speed = np.sqrt(s[3] ** 2 + s[4] ** 2 + s[5] ** 2)
             crash = ground & (speed > self.crash_speed)
             for i in np.flatnonzero(crash):
-                reasons[i] = self._crash_text(i, float(speed[i]))
+                reasons[i] = _crash_text(self.configs[i], float(speed[i]))
             failed |= crash
             s[2:6, ground] = 0.0
         qx, qy = s[7], s[8]
@@ -502,18 +502,10 @@ class BatchPlant:
         tilt = np.arccos(np.where(cos_tilt > -1.0, cos_tilt, -1.0))
         tilted = finite & ~failed & (tilt > self.max_tilt)
         for i in np.flatnonzero(tilted):
-            reasons[i] = self._tilt_text(i, float(cos_tilt[i]))
+            reasons[i] = _tilt_text(self.configs[i], float(cos_tilt[i]))
         for i in np.flatnonzero(~finite):
             reasons[i] = 'non-finite state'
         return failed | tilted, reasons
-
-    def _crash_text(self, i: int, speed: float) -> str:
-        return (f'ground contact at {speed:.2f} m/s (crash speed '
-                f'{self.configs[i].crash_speed:g} m/s)')
-
-    def _tilt_text(self, i: int, cos_tilt: float) -> str:
-        return (f'tilt {math.acos(max(-1.0, min(1.0, cos_tilt))):.2f} rad '
-                f'beyond max_tilt_crash = {self.configs[i].max_tilt_crash:g} rad')
 
     def _checked_by_kernel(self, kernel: Any) -> tuple[Array, list[str | None]]:
         """``check`` through ``check_kernel``: the same clamped state, mask and texts."""
@@ -523,11 +515,25 @@ class BatchPlant:
         failed = code != kernel.FINE
         if failures:
             for i in np.flatnonzero(failed).tolist():
-                c = code[i]
-                reasons[i] = ('non-finite state' if c == kernel.NON_FINITE
-                              else self._crash_text(i, float(speed[i])) if c == kernel.CRASH
-                              else self._tilt_text(i, float(cos_tilt[i])))
+                if code[i] == kernel.NON_FINITE:
+                    reasons[i] = 'non-finite state'
+                elif code[i] == kernel.CRASH:
+                    reasons[i] = _crash_text(self.configs[i], float(speed[i]))
+                else:
+                    reasons[i] = _tilt_text(self.configs[i], float(cos_tilt[i]))
         return failed, reasons
+
+
+def _crash_text(config: PlantConfig, speed: float) -> str:
+    """``Plant._check``'s text for a ground contact above the crash speed."""
+    return (f'ground contact at {speed:.2f} m/s (crash speed '
+            f'{config.crash_speed:g} m/s)')
+
+
+def _tilt_text(config: PlantConfig, cos_tilt: float) -> str:
+    """``Plant._check``'s text for a tilt beyond the limit (``cos_tilt``: its cosine)."""
+    return (f'tilt {math.acos(max(-1.0, min(1.0, cos_tilt))):.2f} rad '
+            f'beyond max_tilt_crash = {config.max_tilt_crash:g} rad')
 
 
 def plant_configs(params: Sequence[Mapping[str, Any]]) -> list[PlantConfig]:

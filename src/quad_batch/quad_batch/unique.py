@@ -15,7 +15,8 @@ class Broadcast:
     """Cases grouped by their parameters (``ignore``: names the object does not read).
 
     ``rows(fn)`` calls ``fn(obj)`` once per group (a tuple of floats) and returns one (B,)
-    array per field: the scalar values themselves, so they are the scalar model's bit for bit.
+    array per field: the scalar values themselves, so they are the scalar model's bit for bit
+    (the rows of one fresh (fields, B) array each call).
     """
 
     def __init__(self, params: Sequence[Mapping[str, Any]],
@@ -38,6 +39,8 @@ class Broadcast:
     def rows(self, fn: Callable[[Any], Sequence[float]]) -> tuple[np.ndarray, ...]:
         """Per field, the (B,) array of every case's value."""
         values = np.array([tuple(fn(o)) for o in self.objects], dtype=float)
-        if self.single:
-            return tuple(np.full(self.n, v) for v in values[0])
-        return tuple(values[:, j][self.index] for j in range(values.shape[1]))
+        if self.single:             # one (fields, B) array filled at once, not a np.full each
+            out = np.empty((values.shape[1], self.n))
+            out[...] = values[0][:, None]
+            return tuple(out)
+        return tuple(np.take(values.T.copy(), self.index, axis=1))

@@ -5,10 +5,13 @@ keeps its own ``default_rng(seed)`` and reads its unit normals in the scalar ord
 or u, v1, v2, w1, w2 per active step); they are drawn per case in blocks of ``BLOCK`` active
 steps, which gives the same numbers as the scalar generator's 1024-step blocks
 (``standard_normal`` consumes the bit generator the same way whatever the block size;
-``test_streams`` checks it).  The wind window is the batch's (``window_steps``), so every
-case is active at the same steps.  ``StateFreeWind`` covers the models that do not read the
-state (the gust, and the mean wind it reduces to): one scalar model per distinct parameter
-set, broadcast to its cases.
+the batch-vs-scalar tests cross a block, ``test_wind_kernel`` checks a case's first
+draws).  The wind window is the batch's (``window_steps``), so every case is active at the
+same steps.  With the compiled kernels on (``kernels``), an active step runs
+``wind_kernel.dryden_step`` (the same floats, bit for bit; ``test_wind_kernel``), else the
+numpy code below.  ``StateFreeWind`` covers the models that do not read the state (the
+gust, and the mean wind it reduces to): one scalar model per distinct parameter set,
+broadcast to its cases.
 """
 from __future__ import annotations
 

@@ -21,7 +21,7 @@ so they are the very floats of the scalar model.
   and Python's on this machine (``test_wind_kernel`` holds the kernel to the numpy path).
 * Per case the coefficients of the last altitude and airspeed are kept and reused while they
   do not change (``DrydenWind`` does the same): in a hover below 10 ft at an airspeed under
-  ``min_airspeed`` no libm call is left.
+  ``min_airspeed`` no exp, expm1 or pow is left.
 * The unit normals are read from the (B, BLOCK * per_step) buffer of ``BatchDryden``
   (each case's block contiguous, as its generator wrote it), at column ``base + j``.
 """
@@ -179,9 +179,9 @@ def _row(x: Any, n: int) -> np.ndarray:
 
 def step(wind: 'BatchDryden', base: int, position: Sequence[Any], velocity: Sequence[Any],
          constants: tuple[float, float, float, float, float]) -> np.ndarray:
-    """An active step of ``wind`` through ``dryden_step``: ``wind.y`` in place; returns the
-    new (6, B) rows (vx, vy, vz, u, v, w).  ``constants``: (FEET, the altitude bounds in
-    feet, sqrt(3), 2 - sqrt(3)) of ``quad_wind.dryden``."""
+    """An active step of ``wind`` through ``dryden_step``: ``wind.y`` advanced in place;
+    returns the step's (6, B) rows (vx, vy, vz, u, v, w), a fresh array.  ``constants``:
+    (FEET, the altitude bounds in feet, sqrt(3), 2 - sqrt(3)) of ``quad_wind.dryden``."""
     n = wind.n
     out = np.empty((6, n))
     feet, h_min, h_max, sqrt3, c2 = constants

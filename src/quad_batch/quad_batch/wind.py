@@ -48,6 +48,12 @@ def _window(dt: float, start: float, end: float, last_step: int) -> tuple[int, .
     return tuple(k for k in range(last_step + 1) if not (k * dt < t_on or k * dt >= t_off))
 
 
+def _padded(rows: int, n: int) -> Array:
+    """A (rows, n) view of a (rows, n + 8) array: its rows' elements i are one cache line
+    apart in the caches' sets (with n = 1024 unpadded rows, 8 KB apart, share one L1 set)."""
+    return np.empty((rows, n + 8))[:, :n]
+
+
 def _sinh_minus_x(x: Array) -> Array:
     """``quad_wind.dryden._sinh_minus_x`` element by element (each element's own series)."""
     x2 = x * x
@@ -106,17 +112,21 @@ class BatchDryden:
         self.s = np.array([b for _, b in cs])
         self.active = frozenset(active)
         self.rngs = [np.random.default_rng(c.seed) for c in configs]
-        self.y = np.zeros((5, self.n))        # yu, yv, yw, xv, xw
+        #: yu, yv, yw, xv, xw: rows of a padded array (``_padded``: not all in one cache set)
+        self.y = _padded(5, self.n)
+        self.y[...] = 0.0
         self.zero = True
         #: each case's next BLOCK active steps of normals, contiguous per case (its generator
-        #: writes them in place; a (BLOCK, per_step, B) layout cost a strided write per case)
-        self.buffer = np.empty((self.n, BLOCK * self.per_step))
+        #: writes them in place; a (BLOCK, per_step, B) layout cost a strided write per case),
+        #: the (B, BLOCK * per_step) view of a buffer whose rows are an odd number of cache
+        #: lines apart (6 KB apart, a step's reads of every case fell into 32 L2 sets)
+        self.buffer = np.empty((self.n, BLOCK * self.per_step + 8))[:, :BLOCK * self.per_step]
         self.row = BLOCK
         self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
         #: ``wind_kernel`` when the compiled kernels are on (``kernels.kernel``), else None
         self._kernel = kernels.kernel('wind_kernel')
-        #: the kernel's per-case coefficient cache (``wind_kernel.cache``), made at its first
-        #: step
+        #: the kernel's per-case constants and coefficient cache (``wind_kernel.cache``),
+        #: made at its first step
         self.kernel_cache: tuple[Array, Array, Array] | None = None
 
     def _next_base(self) -> int:

@@ -22,8 +22,11 @@ so they are the very floats of the scalar model.
 * Per case the coefficients of the last altitude and airspeed are kept and reused while they
   do not change (``DrydenWind`` does the same): in a hover below 10 ft at an airspeed under
   ``min_airspeed`` no exp, expm1 or pow is left.
-* The unit normals are read from the (B, BLOCK * per_step) buffer of ``BatchDryden``
+* The unit normals are read from the (B, BLOCK * per_step + pad) buffer of ``BatchDryden``
   (each case's block contiguous, as its generator wrote it), at column ``base + j``.
+* Layout: the per-case numbers are rows of (B, k) arrays (``P``, ``K``), and the (k, B)
+  arrays the kernel writes (``y``, ``out``) have padded rows (``padded``), so its streams
+  do not pile into a few cache sets.
 """
 from __future__ import annotations
 
@@ -79,94 +82,153 @@ def _second_order(sigma, tau, dt, c):
     return (f11, f12, f21, f22, sigma * l11, sigma * q12 / l11, sigma * math.sqrt(det / q11))
 
 
+# columns of the per-case constants P (B, NP) and of the per-case cache K (B, NK): one row
+# per case, so a case's numbers share cache lines (a (k, B) array with B = 1024 puts its k
+# rows in one L1 set)
+W20, VMIN, MX, MY, MZ, COS, SIN = 0, 1, 2, 3, 4, 5, 6
+NP = 8
+H, V, LU, LV, LW, SUV, SW, COEF = 0, 1, 2, 3, 4, 5, 6, 8
+NK = 24
+# the scalars of the constants array Q: dt and quad_wind.dryden's constants
+DT, FEET, H_MIN, H_MAX, SQRT3, C2 = 0, 1, 2, 3, 4, 5
+
+
 @_jit()
-def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, w20, vmin, mx, my, mz, cs, sn,
-                dt, feet, h_min, h_max, sqrt3, c2, hv, lengths, coef):
+def dryden_step(y, out, buf, base, mil, z, vx, vy, vz, P, Q, K):
     """One active step of every case: ``out`` (6, B) gets (vx, vy, vz, u, v, w) of the
     current state ``y`` (5, B: yu, yv, yw, xv, xw), then ``y`` advances with this step's
-    coefficients and the normals ``buf[:, base:base + per_step]``.
+    coefficients and the normals ``buf[:, base:base + per_step]``.  ``P`` (B, NP): the
+    per-case constants; ``Q``: dt and the dryden constants.
 
-    ``hv`` (2, B), ``lengths`` (B, 5), ``coef`` (B, 16): per case, the altitude and airspeed
-    of the last computed coefficients, the scale lengths and intensities of that altitude,
-    and the coefficients.  As ``DrydenWind._reparameterise`` they are recomputed only when h
-    (the lengths) or h or V (the coefficients) changed: the same pure functions of the same
-    floats, so a reuse gives the floats a recomputation would (a NaN never equals itself,
-    so it is always recomputed)."""
+    ``K`` (B, NK): per case, the altitude and airspeed of the last computed coefficients, the
+    scale lengths and intensities of that altitude, and the coefficients.  As
+    ``DrydenWind._reparameterise`` they are recomputed only when h (the lengths) or h or V
+    (the coefficients) changed: the same pure functions of the same floats, so a reuse gives
+    the floats a recomputation would (a NaN never equals itself, so it is always
+    recomputed)."""
     n = y.shape[1]
+    dt, feet, h_min, h_max, sqrt3, c2 = Q[DT], Q[FEET], Q[H_MIN], Q[H_MAX], Q[SQRT3], Q[C2]
     for i in range(n):
+        mx, my, mz = P[i, MX], P[i, MY], P[i, MZ]
         h = z[i] / feet
         if h < h_min:
             h = h_min
         elif h > h_max:
             h = h_max
-        ax = vx[i] - mx[i]
-        ay = vy[i] - my[i]
-        az = vz[i] - mz[i]
+        ax = vx[i] - mx
+        ay = vy[i] - my
+        az = vz[i] - mz
         v = math.sqrt(ax * ax + ay * ay + az * az)
-        if v < vmin[i]:
-            v = vmin[i]
-        new_h = h != hv[0, i]
+        vmin = P[i, VMIN]
+        if v < vmin:
+            v = vmin
+        new_h = h != K[i, H]
         if new_h:                           # _coefficients: the lengths and intensities
             d = 0.177 + 0.000823 * h
             lu = h / d ** 1.2
-            sw = 0.1 * w20[i]
+            sw = 0.1 * P[i, W20]
             lv, lw, suv = 0.5 * lu, 0.5 * h, sw / d ** 0.4
             lu, lv, lw = lu * feet, lv * feet, lw * feet
-            lengths[i, 0], lengths[i, 1], lengths[i, 2] = lu, lv, lw
-            lengths[i, 3], lengths[i, 4] = suv, sw
-            hv[0, i] = h
-        if new_h or v != hv[1, i]:          # _coefficients: the filters'
-            lu, lv, lw = lengths[i, 0], lengths[i, 1], lengths[i, 2]
-            suv, sw = lengths[i, 3], lengths[i, 4]
+            K[i, LU], K[i, LV], K[i, LW], K[i, SUV], K[i, SW] = lu, lv, lw, suv, sw
+            K[i, H] = h
+        if new_h or v != K[i, V]:           # _coefficients: the filters'
+            lu, lv, lw, suv, sw = K[i, LU], K[i, LV], K[i, LW], K[i, SUV], K[i, SW]
             pu, qu = _first_order(suv, lu / v, dt)
-            coef[i, 0], coef[i, 1] = pu, qu
+            K[i, COEF], K[i, COEF + 1] = pu, qu
             if mil:
                 a11, a12, a21, a22, b11, b21, b22 = _second_order(suv, 2.0 * lv / v, dt, c2)
                 c11, c12, c21, c22, d11, d21, d22 = _second_order(sw, 2.0 * lw / v, dt, c2)
-                coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5] = a11, a12, a21, a22
-                coef[i, 6], coef[i, 7], coef[i, 8] = b11, b21, b22
-                coef[i, 9], coef[i, 10], coef[i, 11], coef[i, 12] = c11, c12, c21, c22
-                coef[i, 13], coef[i, 14], coef[i, 15] = d11, d21, d22
+                K[i, COEF + 2], K[i, COEF + 3], K[i, COEF + 4], K[i, COEF + 5] = \
+                    a11, a12, a21, a22
+                K[i, COEF + 6], K[i, COEF + 7], K[i, COEF + 8] = b11, b21, b22
+                K[i, COEF + 9], K[i, COEF + 10], K[i, COEF + 11], K[i, COEF + 12] = \
+                    c11, c12, c21, c22
+                K[i, COEF + 13], K[i, COEF + 14], K[i, COEF + 15] = d11, d21, d22
             else:
                 k = 2.0 / (sqrt3 * v)
                 pv, qv = _first_order(suv, k * lv, dt)
                 pw, qw = _first_order(sw, k * lw, dt)
-                coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5] = pv, qv, pw, qw
-            hv[1, i] = v
-        pu, qu = coef[i, 0], coef[i, 1]
+                K[i, COEF + 2], K[i, COEF + 3], K[i, COEF + 4], K[i, COEF + 5] = \
+                    pv, qv, pw, qw
+            K[i, V] = v
+    if mil:
+        _update_mil(y, out, buf, base, P, K)
+    else:
+        _update_paper(y, out, buf, base, P, K)
+
+
+@_jit(inline='always')
+def _update_mil(y, out, buf, base, P, K):
+    """The 'mil' filters' step and the outputs (a loop of its own: no branch, no libm)."""
+    for i in range(y.shape[1]):
+        pu, qu = K[i, COEF], K[i, COEF + 1]
+        a11, a12, a21, a22 = K[i, COEF + 2], K[i, COEF + 3], K[i, COEF + 4], K[i, COEF + 5]
+        b11, b21, b22 = K[i, COEF + 6], K[i, COEF + 7], K[i, COEF + 8]
+        c11, c12, c21, c22 = K[i, COEF + 9], K[i, COEF + 10], K[i, COEF + 11], K[i, COEF + 12]
+        d11, d21, d22 = K[i, COEF + 13], K[i, COEF + 14], K[i, COEF + 15]
+        yu, yv, yw, xv, xw = y[0, i], y[1, i], y[2, i], y[3, i], y[4, i]
+        r0, r1, r2 = buf[i, base], buf[i, base + 1], buf[i, base + 2]
+        r3, r4 = buf[i, base + 3], buf[i, base + 4]
+        y[0, i] = pu * yu + qu * r0
+        y[1, i] = a11 * yv + a12 * xv + b11 * r1
+        y[3, i] = a21 * yv + a22 * xv + b21 * r1 + b22 * r2
+        y[2, i] = c11 * yw + c12 * xw + d11 * r3
+        y[4, i] = c21 * yw + c22 * xw + d21 * r3 + d22 * r4
+        _outputs(out, P, i, yu, yv, yw)
+
+
+@_jit(inline='always')
+def _update_paper(y, out, buf, base, P, K):
+    """The 'paper' filters' step and the outputs (a loop of its own: no branch, no libm)."""
+    for i in range(y.shape[1]):
+        pu, qu = K[i, COEF], K[i, COEF + 1]
+        pv, qv, pw, qw = K[i, COEF + 2], K[i, COEF + 3], K[i, COEF + 4], K[i, COEF + 5]
         yu, yv, yw = y[0, i], y[1, i], y[2, i]
-        r0 = buf[i, base]
-        if mil:
-            a11, a12, a21, a22 = coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5]
-            b11, b21, b22 = coef[i, 6], coef[i, 7], coef[i, 8]
-            c11, c12, c21, c22 = coef[i, 9], coef[i, 10], coef[i, 11], coef[i, 12]
-            d11, d21, d22 = coef[i, 13], coef[i, 14], coef[i, 15]
-            xv, xw = y[3, i], y[4, i]
-            r1, r2, r3, r4 = buf[i, base + 1], buf[i, base + 2], buf[i, base + 3], \
-                buf[i, base + 4]
-            y[0, i] = pu * yu + qu * r0
-            y[1, i] = a11 * yv + a12 * xv + b11 * r1
-            y[3, i] = a21 * yv + a22 * xv + b21 * r1 + b22 * r2
-            y[2, i] = c11 * yw + c12 * xw + d11 * r3
-            y[4, i] = c21 * yw + c22 * xw + d21 * r3 + d22 * r4
-        else:
-            pv, qv, pw, qw = coef[i, 2], coef[i, 3], coef[i, 4], coef[i, 5]
-            y[0, i] = pu * yu + qu * r0
-            y[1, i] = pv * yv + qv * buf[i, base + 1]
-            y[2, i] = pw * yw + qw * buf[i, base + 2]
-        c, s = cs[i], sn[i]
-        out[0, i] = mx[i] + c * yu - s * yv
-        out[1, i] = my[i] + s * yu + c * yv
-        out[2, i] = mz[i] + yw
-        out[3, i] = yu
-        out[4, i] = yv
-        out[5, i] = yw
+        y[0, i] = pu * yu + qu * buf[i, base]
+        y[1, i] = pv * yv + qv * buf[i, base + 1]
+        y[2, i] = pw * yw + qw * buf[i, base + 2]
+        _outputs(out, P, i, yu, yv, yw)
 
 
-def cache(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The (hv, lengths, coef) coefficient cache of ``dryden_step`` for n cases, empty (NaN
-    altitudes and airspeeds: the first step computes every case's)."""
-    return np.full((2, n), np.nan), np.zeros((n, 5)), np.zeros((n, 16))
+@_jit(inline='always')
+def _outputs(out, P, i, yu, yv, yw):
+    """Case i's (vx, vy, vz, u, v, w) of the state (yu, yv, yw) it had at the step."""
+    c, s = P[i, COS], P[i, SIN]
+    out[0, i] = P[i, MX] + c * yu - s * yv
+    out[1, i] = P[i, MY] + s * yu + c * yv
+    out[2, i] = P[i, MZ] + yw
+    out[3, i] = yu
+    out[4, i] = yv
+    out[5, i] = yw
+
+
+#: doubles added to a (k, B) array's rows (``padded``): a row stride of B = 1024 doubles
+#: (8 KB) puts every row's element i in one L1 set, so the kernel's 11 streams of y and out
+#: thrashed an 8-way set (2x slower at some heap addresses)
+PAD = 8
+
+
+def padded(rows: int, n: int) -> np.ndarray:
+    """A (rows, n) float64 view of a (rows, n + PAD) array (each row contiguous, rows one
+    cache line apart in the sets)."""
+    return np.empty((rows, n + PAD))[:, :n]
+
+
+def cache(wind: 'BatchDryden', constants: tuple[float, ...]
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(P, Q, K) of ``dryden_step`` for ``wind``: its per-case constants (its own arrays'
+    floats), dt and ``constants`` (FEET, the altitude bounds in feet, sqrt(3), 2 - sqrt(3)
+    of ``quad_wind.dryden``), and an empty coefficient cache (NaN altitudes and airspeeds:
+    the first step computes every case's)."""
+    n = wind.n
+    P = np.zeros((n, NP))
+    P[:, W20], P[:, VMIN] = wind.w20, wind.vmin
+    P[:, MX], P[:, MY], P[:, MZ] = wind.mean
+    P[:, COS], P[:, SIN] = wind.c, wind.s
+    Q = np.array((float(wind.dt), *constants), dtype=np.float64)
+    K = np.zeros((n, NK))
+    K[:, H] = K[:, V] = np.nan
+    return P, Q, K
 
 
 def _row(x: Any, n: int) -> np.ndarray:
@@ -178,19 +240,16 @@ def _row(x: Any, n: int) -> np.ndarray:
 
 
 def step(wind: 'BatchDryden', base: int, position: Sequence[Any], velocity: Sequence[Any],
-         constants: tuple[float, float, float, float, float]) -> np.ndarray:
+         constants: tuple[float, ...]) -> np.ndarray:
     """An active step of ``wind`` through ``dryden_step``: ``wind.y`` advanced in place;
-    returns the step's (6, B) rows (vx, vy, vz, u, v, w), a fresh array.  ``constants``:
-    (FEET, the altitude bounds in feet, sqrt(3), 2 - sqrt(3)) of ``quad_wind.dryden``."""
+    returns the step's (6, B) rows (vx, vy, vz, u, v, w), a fresh (``padded``) array.
+    ``constants``: (FEET, the altitude bounds in feet, sqrt(3), 2 - sqrt(3)) of
+    ``quad_wind.dryden``."""
     n = wind.n
-    out = np.empty((6, n))
-    feet, h_min, h_max, sqrt3, c2 = constants
-    mean = wind.mean
+    out = padded(6, n)
     if wind.kernel_cache is None:
-        wind.kernel_cache = cache(n)
-    hv, lengths, coef = wind.kernel_cache
+        wind.kernel_cache = cache(wind, constants)
+    P, Q, K = wind.kernel_cache
     dryden_step(wind.y, out, wind.buffer, base, wind.mil, _row(position[2], n),
-                _row(velocity[0], n), _row(velocity[1], n), _row(velocity[2], n),
-                wind.w20, wind.vmin, mean[0], mean[1], mean[2], wind.c, wind.s,
-                float(wind.dt), feet, h_min, h_max, sqrt3, c2, hv, lengths, coef)
+                _row(velocity[0], n), _row(velocity[1], n), _row(velocity[2], n), P, Q, K)
     return out

@@ -202,9 +202,9 @@ def _outputs(out, P, i, yu, yv, yw):
     out[5, i] = yw
 
 
-#: doubles added to a (k, B) array's rows (``padded``): a row stride of B = 1024 doubles
-#: (8 KB) puts every row's element i in one L1 set, so the kernel's 11 streams of y and out
-#: thrashed an 8-way set (2x slower at some heap addresses)
+#: doubles added to a (k, B) array's rows (``padded``): with a row stride of B = 1024
+#: doubles (8 KB) every row's element i maps to one L1 set; unpadded, the kernel timed up to
+#: 2x slower when y and out sat at nearby heap offsets (mod 4 KB), padded it did not
 PAD = 8
 
 

@@ -34,19 +34,23 @@ FINE, NON_FINITE, CRASH, TILT = 0, 1, 2, 3
 
 
 @_jit()
-def check_state(S, crash_speed, max_tilt, level, code, speed, cos_tilt):
+def check_state(S, crash_speed, max_tilt, level, code, speed, cos_tilt, zero):
     """Codes, speeds and clamped cosines of the (13, B) state ``S`` into the (B,) arrays
     ``code``, ``speed``, ``cos_tilt``; ground contact clamps ``S``; returns how many cases
-    failed.  ``level`` (B,): the cosines above which a case is not tilted (``work``)."""
+    failed.  ``level`` (B,): the cosines above which a case is not tilted (``work``);
+    ``zero`` (B,): work."""
     n = S.shape[1]
+    # x * 0.0 is +-0 for a finite x, NaN otherwise: a sum of them is 0 iff all 13 are finite.
+    # Summed row by row (13 sequential streams one after another; a case at a time, the
+    # 13 rows 8 KB apart at B = 1024 share one L1 set: 2-3x slower)
+    for i in range(n):
+        zero[i] = S[0, i] * 0.0
+    for r in range(1, 13):
+        for i in range(n):
+            zero[i] += S[r, i] * 0.0
     failures = 0
     for i in range(n):
-        # x * 0.0 is +-0 for a finite x, NaN otherwise: a sum of them (in any order, here a
-        # tree, not a chain of 13 dependent additions) is 0 iff all 13 are finite
-        z0 = (S[0, i] * 0.0 + S[1, i] * 0.0) + (S[2, i] * 0.0 + S[3, i] * 0.0)
-        z1 = (S[4, i] * 0.0 + S[5, i] * 0.0) + (S[6, i] * 0.0 + S[7, i] * 0.0)
-        z2 = (S[8, i] * 0.0 + S[9, i] * 0.0) + (S[10, i] * 0.0 + S[11, i] * 0.0)
-        if not (z0 + z1) + (z2 + S[12, i] * 0.0) == 0.0:
+        if not zero[i] == 0.0:
             code[i] = NON_FINITE
             failures += 1
             continue
@@ -83,7 +87,8 @@ LEVEL_MARGIN = 1e-6
 
 
 def work(plant: 'BatchPlant') -> tuple[np.ndarray, ...]:
-    """The work arrays of ``check`` for ``plant``: (code, speed, cos_tilt) and the levels.
+    """The work arrays of ``check`` for ``plant``: (code, speed, cos_tilt), the levels and
+    the finiteness sums.
 
     ``level[i] = cos(max_tilt) + LEVEL_MARGIN`` for a limit in [0, pi] (else 2: never): a
     clamped cosine c above it has ``acos(c) < max_tilt`` for sure, so the kernel skips the
@@ -96,11 +101,11 @@ def work(plant: 'BatchPlant') -> tuple[np.ndarray, ...]:
     with np.errstate(invalid='ignore'):
         ok = (m >= 0.0) & (m <= math.pi)
         level = np.where(ok, np.cos(np.where(ok, m, 0.0)) + LEVEL_MARGIN, 2.0)
-    return np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), level
+    return np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), level, np.empty(n)
 
 
 def check(plant: 'BatchPlant', code: np.ndarray, speed: np.ndarray, cos_tilt: np.ndarray,
-          level: np.ndarray) -> int:
+          level: np.ndarray, zero: np.ndarray) -> int:
     """``check_state`` on ``plant.state`` (clamped in place) into the (B,) work arrays."""
     return check_state(plant.state, plant.crash_speed, plant.max_tilt, level, code, speed,
-                       cos_tilt)
+                       cos_tilt, zero)

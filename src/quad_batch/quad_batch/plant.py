@@ -509,8 +509,8 @@ class BatchPlant:
 
     def _checked_by_kernel(self, kernel: Any) -> tuple[Array, list[str | None]]:
         """``check`` through ``check_kernel``: the same clamped state, mask and texts."""
-        code, speed, cos_tilt, level = self._check_work
-        failures = kernel.check(self, code, speed, cos_tilt, level)
+        code, speed, cos_tilt = self._check_work[:3]
+        failures = kernel.check(self, *self._check_work)
         reasons: list[str | None] = [None] * self.n
         failed = code != kernel.FINE
         if failures:

@@ -204,6 +204,7 @@ class BatchPlant:
         self._kernel = kernels.plant_kernel()
         self.kernel_constants = self._kernel.pack(self) if self._kernel is not None else None
         #: ``check_kernel`` for ``check`` when the kernels are on, else None; its work arrays
+        #: (with levels made from ``max_tilt`` here: the limits are fixed for the batch)
         self._check_kernel = kernels.kernel('check_kernel')
         self._check_work: tuple[Array, ...] = (
             self._check_kernel.work(self) if self._check_kernel is not None else ())

@@ -5,10 +5,13 @@ keeps its own ``default_rng(seed)`` and reads its unit normals in the scalar ord
 or u, v1, v2, w1, w2 per active step); they are drawn per case in blocks of ``BLOCK`` active
 steps, which gives the same numbers as the scalar generator's 1024-step blocks
 (``standard_normal`` consumes the bit generator the same way whatever the block size;
-``test_streams`` checks it).  The wind window is the batch's (``window_steps``), so every
-case is active at the same steps.  ``StateFreeWind`` covers the models that do not read the
-state (the gust, and the mean wind it reduces to): one scalar model per distinct parameter
-set, broadcast to its cases.
+the batch-vs-scalar tests cross a block, ``test_wind_kernel`` checks a case's first
+draws).  The wind window is the batch's (``window_steps``), so every case is active at the
+same steps.  With the compiled kernels on (``kernels``), an active step runs
+``wind_kernel.dryden_step`` (the same floats, bit for bit; ``test_wind_kernel``), else the
+numpy code below.  ``StateFreeWind`` covers the models that do not read the state (the
+gust, and the mean wind it reduces to): one scalar model per distinct parameter set,
+broadcast to its cases.
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ import numpy as np
 from quad_wind.dryden import _C, _H_MAX_FT, _H_MIN_FT, _SQRT3, FEET, DrydenConfig
 from quad_wind.models import WIND_MODELS, dryden_mil, dryden_paper
 
+from . import kernels
 from .mirrors import mirrors
 from .unique import Broadcast
 
@@ -28,6 +32,8 @@ Array = np.ndarray
 
 #: Active steps of unit normals drawn per case at once.
 BLOCK = 256
+#: ``quad_wind.dryden``'s constants for ``wind_kernel`` (FEET, altitude bounds, sqrt(3), _C)
+_CONSTANTS = (FEET, _H_MIN_FT, _H_MAX_FT, _SQRT3, _C)
 
 
 def window_steps(params: Mapping[str, Any], last_step: int) -> tuple[int, ...]:
@@ -40,6 +46,12 @@ def window_steps(params: Mapping[str, Any], last_step: int) -> tuple[int, ...]:
 def _window(dt: float, start: float, end: float, last_step: int) -> tuple[int, ...]:
     t_on, t_off = start - 1e-9, end - 1e-9
     return tuple(k for k in range(last_step + 1) if not (k * dt < t_on or k * dt >= t_off))
+
+
+def _padded(rows: int, n: int) -> Array:
+    """A (rows, n) view of a (rows, n + 8) array: its rows' elements i are one cache line
+    apart in the caches' sets (with n = 1024 unpadded rows, 8 KB apart, share one L1 set)."""
+    return np.empty((rows, n + 8))[:, :n]
 
 
 def _sinh_minus_x(x: Array) -> Array:
@@ -88,8 +100,8 @@ class BatchDryden:
         self.mil = form == 'mil'
         self.per_step = 5 if self.mil else 3
         self.dt = configs[0].time_step
-        self.w20 = np.array([c.w20 for c in configs])
-        self.vmin = np.array([c.min_airspeed for c in configs])
+        self.w20 = np.array([c.w20 for c in configs], dtype=float)
+        self.vmin = np.array([c.min_airspeed for c in configs], dtype=float)
         self.mean = np.array([c.mean_wind for c in configs], dtype=float).T.copy()
         cs = []
         for c in configs:
@@ -100,23 +112,39 @@ class BatchDryden:
         self.s = np.array([b for _, b in cs])
         self.active = frozenset(active)
         self.rngs = [np.random.default_rng(c.seed) for c in configs]
-        self.y = np.zeros((5, self.n))        # yu, yv, yw, xv, xw
+        #: yu, yv, yw, xv, xw: rows of a padded array (``_padded``: not all in one cache set)
+        self.y = _padded(5, self.n)
+        self.y[...] = 0.0
         self.zero = True
-        self.buffer = np.empty((BLOCK, self.per_step, self.n))
+        #: each case's next BLOCK active steps of normals, contiguous per case (its generator
+        #: writes them in place; a (BLOCK, per_step, B) layout cost a strided write per case),
+        #: the (B, BLOCK * per_step) view of a buffer whose rows are an odd number of cache
+        #: lines apart (6 KB apart, a step's reads of the cases map to 32 L2 sets only; the
+        #: padding measured a small gain, about 1-2 us per step at B = 1024)
+        self.buffer = np.empty((self.n, BLOCK * self.per_step + 8))[:, :BLOCK * self.per_step]
         self.row = BLOCK
         self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
+        #: ``wind_kernel`` when the compiled kernels are on (``kernels.kernel``), else None
+        self._kernel = kernels.kernel('wind_kernel')
+        #: the kernel's per-case constants and coefficient cache (``wind_kernel.cache``),
+        #: made at its first step
+        self.kernel_cache: tuple[Array, Array, Array] | None = None
 
-    def _normals(self) -> Array:
-        """The (per_step, B) unit normals of the next active step of every case."""
+    def _next_base(self) -> int:
+        """The buffer column of the next active step's first normal (refilled per BLOCK)."""
         if self.row >= BLOCK:
-            per = self.per_step
             buf = self.buffer
             for i, rng in enumerate(self.rngs):
-                buf[:, :, i] = rng.standard_normal(BLOCK * per).reshape(BLOCK, per)
+                rng.standard_normal(out=buf[i])
             self.row = 0
-        r = self.buffer[self.row]
+        base = self.row * self.per_step
         self.row += 1
-        return r
+        return base
+
+    def _normals(self) -> Array:
+        """The (per_step, B) unit normals of the next active step of every case (a view)."""
+        base = self._next_base()
+        return self.buffer[:, base:base + self.per_step].T
 
     def _coefficients(self, h: Array, v: Array) -> tuple[Array, ...]:
         d = 0.177 + 0.000823 * h
@@ -142,6 +170,9 @@ class BatchDryden:
             z0 = np.zeros(self.n)
             return (*self.mean_out, z0, z0, z0)
         self.zero = False
+        if self._kernel is not None:
+            out = self._kernel.step(self, self._next_base(), position, velocity, _CONSTANTS)
+            return (out[0], out[1], out[2], out[3], out[4], out[5])
         h = position[2] / FEET
         h = np.where(h < _H_MIN_FT, _H_MIN_FT, np.where(h > _H_MAX_FT, _H_MAX_FT, h))
         mean = self.mean

@@ -3,7 +3,7 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-PACKAGES := src/quad_common src/quad_ros src/quad_sim src/quad_wind src/quad_control src/quad_batch src/quad_recording src/quad_analysis src/quad_viz src/quad_bringup
+PACKAGES := src/quad_common src/quad_ros src/quad_sim src/quad_wind src/quad_control src/quad_kernels src/quad_batch src/quad_recording src/quad_analysis src/quad_viz src/quad_bringup
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 DEMO_OUT ?= out/demo
 SEED ?= 1

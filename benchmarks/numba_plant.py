@@ -1,6 +1,6 @@
 """The feasibility probe's kernels: the fused plant step, and an ESO-bank update.
 
-The plant kernel is ``quad_batch.plant_kernel`` (the probe's kernel, moved there when it
+The plant kernel is ``quad_kernels.plant`` (the probe's kernel, moved there when it
 went into the engine; re-exported here under the probe's names, so the probe measures the
 code the engine runs and the plant arithmetic has no fourth copy).  ``eso_update`` (the
 ESO bank as a kernel, a data point of docs/numba_probe.md) is only here.
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from numba import njit
 
-from quad_batch.plant_kernel import NC, pack  # noqa: F401 - the probe's names
-from quad_batch.plant_kernel import plant_step as step
+from quad_kernels.plant import NC, pack  # noqa: F401 - the probe's names
+from quad_kernels.plant import plant_step as step
 
 
 class NumbaPlant:

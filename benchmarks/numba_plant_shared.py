@@ -17,7 +17,8 @@ import math
 
 from numba import njit
 
-from quad_batch.plant_kernel import (
+from quad_common import rotations
+from quad_kernels.plant import (
     ARM,
     CX,
     CY,
@@ -51,7 +52,6 @@ from quad_batch.plant_kernel import (
     W_MAX_SQ,
     _sum,
 )
-from quad_common import rotations
 from quad_sim import aerodynamics, mixer, plant
 
 _opts = dict(error_model='numpy')

@@ -28,8 +28,8 @@ RUN apt-get update \
        --skip-keys "python3-rosbags-pip mcap-ros2-support" \
     && rm -rf /var/lib/apt/lists/*
 
-# What apt lacks: rosbags, mcap (bags), osqp (only for mpc_solver: osqp), numba (quad_batch's
-# plant kernel), dask and pyarrow (quad-sweep).  The venv sees the system packages, so rclpy
+# What apt lacks: rosbags, mcap (bags), osqp (only for mpc_solver: osqp), numba (quad_kernels:
+# quad_batch's compiled kernels), dask and pyarrow (quad-sweep).  The venv sees the system packages, so rclpy
 # from /opt/ros stays in use.
 COPY docker/requirements-venv.txt /tmp/requirements-venv.txt
 RUN python3 -m venv --system-site-packages /opt/venv \

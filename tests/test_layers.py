@@ -23,7 +23,7 @@ SRC = ROOT / 'src'
 LAYERS = {
     'quad_common': 0,
     'quad_ros': 1,
-    'quad_sim': 2, 'quad_wind': 2, 'quad_control': 2,
+    'quad_sim': 2, 'quad_wind': 2, 'quad_control': 2, 'quad_kernels': 2,
     'quad_recording': 3, 'quad_viz': 3, 'quad_batch': 3,
     'quad_analysis': 4,
     'quad_bringup': 5,

@@ -28,7 +28,8 @@ def test_ruff_reports_nothing():
 
 
 #: The packages mypy checks (every package but the launcher and the visualizer).
-CHECKED = ('quad_common', 'quad_ros', 'quad_sim', 'quad_wind', 'quad_control', 'quad_batch',
+CHECKED = ('quad_common', 'quad_ros', 'quad_sim', 'quad_wind', 'quad_control', 'quad_kernels',
+           'quad_batch',
            'quad_recording', 'quad_analysis')
 
 

@@ -11,6 +11,7 @@
   <exec_depend>quad_sim</exec_depend>
   <exec_depend>quad_wind</exec_depend>
   <exec_depend>quad_control</exec_depend>
+  <exec_depend>quad_kernels</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -232,14 +232,14 @@ def _run_checked(cases: Sequence[Params], record: bool) -> list[CaseResult]:
 
 class _Lead:
     """The plant's lead outputs of a step: ground truth and odometry rows and their views.
-    With the lead kernel, the truth's view is a ``lead_kernel.Motion`` (its position and
+    With the lead kernel, the truth's view is a ``quad_kernels.lead.Motion`` (its position and
     world velocity: all the loop reads of it) unless the sensor hands the truth on."""
 
     def __init__(self, plant: BatchPlant, sensor: Any) -> None:
         self.plant, self.sensor = plant, sensor
-        #: ``lead_kernel`` when the compiled kernels are on (and the plant steps by its
+        #: ``quad_kernels.lead`` when the compiled kernels are on (and the plant steps by its
         #: kernel, which makes its own rotation: the fused odometry leaves none), else None
-        self._kernel = (kernels.kernel('lead_kernel') if plant.kernel_constants is not None
+        self._kernel = (kernels.kernel('lead') if plant.kernel_constants is not None
                         else None)
 
     def __call__(self, k: int) -> tuple[Array, Array, Any, Any, Array]:

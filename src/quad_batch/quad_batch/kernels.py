@@ -1,11 +1,11 @@
-"""The one switch for quad_batch's compiled kernels (numba).
+"""The one switch for the compiled kernels (numba, package ``quad_kernels``).
 
 ``kernels_enabled()`` is True when numba can be imported and the environment variable
 ``QUAD_BATCH_KERNELS`` is not ``0`` (nor ``off`` / ``false`` / ``no``).  Then each batched part
-that has a kernel module (``KERNEL_MODULES``: ``plant_kernel`` for ``BatchPlant.step``, ...)
-runs it (the same floats as its numpy path, bit for bit), else its numpy path.  A part asks
-``kernel(name)`` when it is made, so the variable is read per batch and a process (or a test)
-can switch between batches; each module is imported once per process.
+that has a kernel module (``KERNEL_MODULES``: ``quad_kernels.plant`` for ``BatchPlant.step``,
+...) runs it (the same floats as its numpy path, bit for bit), else its numpy path.  A part
+asks ``kernel(name)`` when it is made, so the variable is read per batch and a process (or a
+test) can switch between batches; each module is imported once per process.
 """
 from __future__ import annotations
 
@@ -19,19 +19,17 @@ from types import ModuleType
 ENV = 'QUAD_BATCH_KERNELS'
 _OFF = frozenset({'0', 'off', 'false', 'no'})
 
-#: The kernel modules of ``quad_batch`` (each imports numba at its top, and calls only what
-#: it defines itself: numba keys a function's cache on its own file's contents).
-KERNEL_MODULES = ('plant_kernel', 'control_kernel', 'metrics_kernel', 'lead_kernel',
-                  'wind_kernel', 'check_kernel')
+#: The modules of ``quad_kernels``, by the part they serve (each imports numba at its top).
+KERNEL_MODULES = ('plant', 'check', 'lead', 'wind', 'control', 'metrics')
 
 
 @functools.lru_cache(maxsize=None)
 def _load(name: str) -> ModuleType | None:
-    """``quad_batch.<name>``, or None if numba is not importable (or breaks)."""
+    """``quad_kernels.<name>``, or None if numba is not importable (or breaks)."""
     if name not in KERNEL_MODULES:
         raise ValueError(f'unknown kernel module {name!r} (known: {", ".join(KERNEL_MODULES)})')
     try:
-        return importlib.import_module(f'{__package__}.{name}')
+        return importlib.import_module(f'quad_kernels.{name}')
     except ImportError:
         return None
     except Exception as exc:  # noqa: BLE001 - a broken numba install: the numpy path
@@ -53,11 +51,11 @@ def kernels_enabled() -> bool:
 
 
 def kernel(name: str) -> ModuleType | None:
-    """Kernel module ``name`` (one of ``KERNEL_MODULES``) when the kernels are in use, else
-    None."""
+    """Kernel module ``quad_kernels.<name>`` (``name`` one of ``KERNEL_MODULES``) when the
+    kernels are in use, else None."""
     return _load(name) if kernels_enabled() else None
 
 
 def plant_kernel() -> ModuleType | None:
     """The plant kernel's module when the kernels are in use, else None."""
-    return kernel('plant_kernel')
+    return kernel('plant')

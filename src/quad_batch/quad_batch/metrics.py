@@ -9,7 +9,7 @@ operations as ``quad_analysis`` applies to a record's rows, and kept as (steps, 
 many cases per numpy call: each case's series are one C-contiguous row of a (cases, steps)
 array, which numpy reduces as the row alone (``test_metrics_reductions.py`` pins that), so
 the values are the same bit for bit (``tests/test_batch_engine.py`` checks every key).
-With the kernels on, ``metrics_kernel`` does the per-step arithmetic and the copy
+With the kernels on, ``quad_kernels.metrics`` does the per-step arithmetic and the copy
 (``test_metrics_kernel.py``: the same floats as the numpy path).  Running maxima and counts are
 exact in any order.  This module sits below quad_analysis, so the formulas are restated
 here; the test is what ties them to the registry.
@@ -118,8 +118,8 @@ class StreamingMetrics:
         self.active = np.empty((self.block, n), dtype=bool)
         self.block_start = 0
         self.filled = 0
-        #: ``metrics_kernel`` when the compiled kernels are on, else None (the numpy path)
-        self._kernel = kernels.kernel('metrics_kernel')
+        #: ``quad_kernels.metrics`` when the compiled kernels are on, else None (the numpy path)
+        self._kernel = kernels.kernel('metrics')
         #: the kernel's flush: the arguments of the angle functions (6), the angles (4)
         self.scratch = (np.empty((10, self.block, row))[:, :, :n] if self._kernel is not None
                         else None)
@@ -203,7 +203,7 @@ class StreamingMetrics:
         self.filled = 0
 
     def _kernel_flush(self, n: int, s: Array) -> None:
-        """``_flush`` with ``metrics_kernel``: its arithmetic in two compiled passes, between
+        """``_flush`` with ``quad_kernels.metrics``: its arithmetic in two compiled passes, between
         them numpy's arctan2 / arcsin / arccos on the same arguments (numpy's are faster
         than libm's called one by one)."""
         kern, scratch = self._kernel, self.scratch

@@ -9,7 +9,7 @@ once.
 
 With the compiled kernels on (``kernels``), a core's observer update after the law (the
 applied input, the yaw unwrapping, ``BatchESOBank.update`` and ``row``) is one call of
-``control_kernel.position_bank`` / ``attitude_bank``: the same floats.
+``quad_kernels.control.position_bank`` / ``attitude_bank``: the same floats.
 """
 from __future__ import annotations
 
@@ -55,9 +55,9 @@ class BatchESOBank:
         self.gravity = np.zeros((3, n)) if gravity is None else gravity
         self.E = np.zeros((3, 3, n))
         self.started = False
-        #: ``control_kernel`` when the compiled kernels are on (the cores' update path),
+        #: ``quad_kernels.control`` when the compiled kernels are on (the cores' update path),
         #: with this bank's constants
-        self.kernel = kernels.kernel('control_kernel')
+        self.kernel = kernels.kernel('control')
         if self.kernel is not None:
             self.kernel_constants = self.kernel.pack_bank(self.ad, self.gu, self.gy,
                                                           self.gravity)

@@ -13,7 +13,7 @@ drag, motor dynamics, slew limit) is a property of the whole batch here
 its scalar plant computes, never an added ``+ 0.0``.  Numbers (vehicle constants, drag
 coefficients, time constants, limits) may differ between the cases of a batch.
 
-With numba importable, ``BatchPlant.step`` runs the fused kernel of ``plant_kernel`` instead
+With numba importable, ``BatchPlant.step`` runs the fused kernel of ``quad_kernels.plant`` instead
 (the same floats, bit for bit; ``kernels.kernels_enabled`` is the switch,
 ``QUAD_BATCH_KERNELS=0`` keeps the numpy code below).
 """
@@ -198,14 +198,14 @@ class BatchPlant:
         with np.errstate(divide='ignore'):
             self.decay_full = np.where(tau > 0.0, np.exp(-h / tau), 0.0)
             self.decay_half = np.where(tau > 0.0, np.exp(-(0.5 * h) / tau), 0.0)
-        #: ``plant_kernel`` when the compiled kernels are on (``kernels.kernels_enabled``),
+        #: ``quad_kernels.plant`` when the compiled kernels are on (``kernels.kernels_enabled``),
         #: else None (the numpy path); its (B, NC) per-case constants, packed from the arrays
         #: above (the same floats)
         self._kernel = kernels.plant_kernel()
         self.kernel_constants = self._kernel.pack(self) if self._kernel is not None else None
-        #: ``check_kernel`` for ``check`` when the kernels are on, else None; its work arrays
+        #: ``quad_kernels.check`` for ``check`` when the kernels are on, else None; its work arrays
         #: (with levels made from ``max_tilt`` here: the limits are fixed for the batch)
-        self._check_kernel = kernels.kernel('check_kernel')
+        self._check_kernel = kernels.kernel('check')
         self._check_work: tuple[Array, ...] = (
             self._check_kernel.work(self) if self._check_kernel is not None else ())
         self.state = np.empty((13, self.n))
@@ -509,7 +509,7 @@ class BatchPlant:
         return failed | tilted, reasons
 
     def _checked_by_kernel(self, kernel: Any) -> tuple[Array, list[str | None]]:
-        """``check`` through ``check_kernel``: the same clamped state, mask and texts."""
+        """``check`` through ``quad_kernels.check``: the same clamped state, mask and texts."""
         code, speed, cos_tilt = self._check_work[:3]
         failures = kernel.check(self, *self._check_work)
         reasons: list[str | None] = [None] * self.n

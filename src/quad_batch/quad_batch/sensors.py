@@ -5,7 +5,7 @@ case draws its 12 standard normals per step from its own ``default_rng([seed,
 SENSOR_STREAM])``, in blocks of ``BLOCK`` steps per case (the same stream as the scalar
 model's 1024-step blocks; ``test_streams`` checks it), biases and sigmas per case, the
 latency and its scope the batch's.  With the compiled kernels on, ``BatchNoisy`` corrupts
-and applies the latency scope in ``lead_kernel`` (the same floats, the same streams).
+and applies the latency scope in ``quad_kernels.lead`` (the same floats, the same streams).
 """
 from __future__ import annotations
 
@@ -51,8 +51,8 @@ class BatchNoisy:
         self.biases = np.array([[b for bias in s.biases for b in bias] for s in sensors],
                                dtype=float).T.copy()                              # (12, B)
         self.rngs = [np.random.default_rng([s.seed, SENSOR_STREAM]) for s in sensors]
-        #: ``lead_kernel`` when the compiled kernels are on, else None (the numpy path)
-        self._kernel = kernels.kernel('lead_kernel')
+        #: ``quad_kernels.lead`` when the compiled kernels are on, else None (the numpy path)
+        self._kernel = kernels.kernel('lead')
         #: the block of draws: (BLOCK, 12, B) for the numpy path (a step's (12, B) rows
         #: contiguous), (B, BLOCK, 12) for the kernel (each case's block contiguous, filled
         #: by ``standard_normal(out=)`` as the shape call fills it; the kernel gathers)
@@ -133,7 +133,7 @@ class BatchNoisy:
         return _translation_from(late, meas)
 
     def _measure_kernel(self, kern: Any, k: int, truth: Array) -> Array:
-        """``measure`` by ``lead_kernel``: the corrupted row written straight into its slot of
+        """``measure`` by ``quad_kernels.lead``: the corrupted row written straight into its slot of
         the history (the same floats as the numpy path's copy into it)."""
         self._refill()
         d = self.latency

@@ -8,7 +8,7 @@ steps, which gives the same numbers as the scalar generator's 1024-step blocks
 the batch-vs-scalar tests cross a block, ``test_wind_kernel`` checks a case's first
 draws).  The wind window is the batch's (``window_steps``), so every case is active at the
 same steps.  With the compiled kernels on (``kernels``), an active step runs
-``wind_kernel.dryden_step`` (the same floats, bit for bit; ``test_wind_kernel``), else the
+``quad_kernels.wind.dryden_step`` (the same floats, bit for bit; ``test_wind_kernel``), else the
 numpy code below.  ``StateFreeWind`` covers the models that do not read the state (the
 gust, and the mean wind it reduces to): one scalar model per distinct parameter set,
 broadcast to its cases.
@@ -32,7 +32,7 @@ Array = np.ndarray
 
 #: Active steps of unit normals drawn per case at once.
 BLOCK = 256
-#: ``quad_wind.dryden``'s constants for ``wind_kernel`` (FEET, altitude bounds, sqrt(3), _C)
+#: ``quad_wind.dryden``'s constants for ``quad_kernels.wind`` (FEET, altitude bounds, sqrt(3), _C)
 _CONSTANTS = (FEET, _H_MIN_FT, _H_MAX_FT, _SQRT3, _C)
 
 
@@ -124,9 +124,9 @@ class BatchDryden:
         self.buffer = np.empty((self.n, BLOCK * self.per_step + 8))[:, :BLOCK * self.per_step]
         self.row = BLOCK
         self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
-        #: ``wind_kernel`` when the compiled kernels are on (``kernels.kernel``), else None
-        self._kernel = kernels.kernel('wind_kernel')
-        #: the kernel's per-case constants and coefficient cache (``wind_kernel.cache``),
+        #: ``quad_kernels.wind`` when the compiled kernels are on (``kernels.kernel``), else None
+        self._kernel = kernels.kernel('wind')
+        #: the kernel's per-case constants and coefficient cache (``quad_kernels.wind.cache``),
         #: made at its first step
         self.kernel_cache: tuple[Array, Array, Array] | None = None
 

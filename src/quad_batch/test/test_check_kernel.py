@@ -1,4 +1,4 @@
-"""The plant-check kernel (``quad_batch.check_kernel``) against ``BatchPlant.check``'s numpy
+"""The plant-check kernel (``quad_kernels.check``) against ``BatchPlant.check``'s numpy
 path, bit for bit.
 
 Two ``BatchPlant`` s of one batch, one made with the kernels on, one with
@@ -135,7 +135,7 @@ def test_a_fine_batch_has_no_texts(monkeypatch):
 def test_levels_skip_only_clear_cases():
     """``check_kernel.work``'s level: a cosine above it is below the limit by far more than
     acos's rounding; no level outside [0, pi]."""
-    from quad_batch import check_kernel
+    from quad_kernels import check as check_kernel
     m = np.array([0.0, 1e-9, 0.3, 1.4, 3.0, math.pi, -0.5, 4.0, np.nan])
 
     class Plant:

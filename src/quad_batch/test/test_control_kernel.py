@@ -1,4 +1,4 @@
-"""The controllers' numba kernels (``quad_batch.control_kernel``) against their numpy paths,
+"""The controllers' numba kernels (``quad_kernels.control``) against their numpy paths,
 bit for bit: the ESO banks of ``BatchPositionCore`` / ``BatchAttitudeCore`` and the batched
 eso_mpc and pid position and attitude laws.
 
@@ -36,7 +36,7 @@ import numba  # noqa: F401
 import numpy as np
 import pytest
 
-from quad_batch import control_kernel, kernels
+from quad_batch import kernels
 from quad_batch.laws.common import wrap_angle
 from quad_batch.laws.eso_mpc import BatchedEsoMpcAttitudeLaw, BatchedEsoMpcPositionLaw
 from quad_batch.laws.pid import BatchedPidAttitudeLaw, BatchedPidPositionLaw
@@ -49,6 +49,7 @@ from quad_common.samples import (
     ControlInput,
     ReferenceSample,
 )
+from quad_kernels import control as control_kernel
 
 B = 48
 STEPS = 150
@@ -395,7 +396,7 @@ def test_cores_with_the_laws(name, monkeypatch):
 
 
 def test_the_control_kernel_module_has_its_kernels():
-    assert 'control_kernel' in kernels.KERNEL_MODULES
+    assert 'control' in kernels.KERNEL_MODULES
     jitted = [v for v in vars(control_kernel).values()
               if isinstance(v, numba.core.registry.CPUDispatcher)]
     assert len(jitted) >= 10

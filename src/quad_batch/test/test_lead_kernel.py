@@ -1,4 +1,4 @@
-"""The lead kernels (``quad_batch.lead_kernel``) against the numpy path, bit for bit: the
+"""The lead kernels (``quad_kernels.lead``) against the numpy path, bit for bit: the
 batched ``measurement.measure``, ``BatchPlant.odometry`` fused with it, the noisy sensor
 (``BatchNoisy``: draws, ``corrupt``, latency and ``_translation_from``; ``BatchMixed``) and
 ``engine._Lead``.
@@ -29,12 +29,13 @@ import numba  # noqa: F401
 import numpy as np
 import pytest
 
-from quad_batch import engine, kernels, lead_kernel
+from quad_batch import engine, kernels
 from quad_batch.measurement import measure as numpy_measure
 from quad_batch.plant import BatchPlant, plant_configs
 from quad_batch.sensors import BLOCK, BatchMixed, BatchNoisy, batch_sensor
 from quad_common.graph import node_parameters
 from quad_common.measurement import QUATERNION_NORM_TOLERANCE, Measurement
+from quad_kernels import lead as lead_kernel
 
 B = 96
 
@@ -291,5 +292,5 @@ def test_lead_equals_numpy(sensor, monkeypatch):
 
 def test_the_lead_kernel_is_registered(monkeypatch):
     monkeypatch.delenv(kernels.ENV, raising=False)
-    assert 'lead_kernel' in kernels.KERNEL_MODULES
-    assert kernels.kernel('lead_kernel') is lead_kernel
+    assert 'lead' in kernels.KERNEL_MODULES
+    assert kernels.kernel('lead') is lead_kernel

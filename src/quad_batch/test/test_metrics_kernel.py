@@ -1,4 +1,4 @@
-"""The metrics kernels (``quad_batch.metrics_kernel``) against ``StreamingMetrics``' numpy
+"""The metrics kernels (``quad_kernels.metrics``) against ``StreamingMetrics``' numpy
 path, bit for bit.
 
 Two ``StreamingMetrics`` of one batch, one made with the kernels on, one with
@@ -29,7 +29,7 @@ import pytest
 
 from quad_batch import kernels
 from quad_batch import metrics as qm
-from quad_batch.metrics_kernel import _clip, _maximum, _minimum, _wrap
+from quad_kernels.metrics import _clip, _maximum, _minimum, _wrap
 
 pytestmark = pytest.mark.filterwarnings('ignore::RuntimeWarning')   # NaN / inf inputs
 

@@ -1,4 +1,4 @@
-"""The fused numba plant kernel (``quad_batch.plant_kernel``) against ``BatchPlant``'s numpy
+"""The fused numba plant kernel (``quad_kernels.plant``) against ``BatchPlant``'s numpy
 path, bit for bit.
 
 The same inputs go to two ``BatchPlant`` s of one batch, one made with the kernels on, one
@@ -202,24 +202,8 @@ def test_switch(monkeypatch):
     assert kernels.kernels_enabled() and kernels.plant_kernel() is not None
 
 
-@pytest.mark.parametrize('name', kernels.KERNEL_MODULES)
-def test_kernels_compile_without_fastmath_or_parallel(name):
-    """Bit-for-bit equality needs IEEE order: no fastmath flags (FMA contraction,
-    re-association), no parallel reduction, in every kernel module."""
-    import importlib
-    module = importlib.import_module(f'quad_batch.{name}')
-    jitted = [v for v in vars(module).values()
-              if isinstance(v, numba.core.registry.CPUDispatcher)]
-    assert jitted, name
-    for f in jitted:
-        opts = f.targetoptions
-        assert not opts.get('fastmath'), f
-        assert not opts.get('parallel'), f
-        assert opts.get('error_model') == 'numpy', f
-
-
 def test_the_plant_kernel_module_has_its_kernels():
-    from quad_batch import plant_kernel
+    from quad_kernels import plant as plant_kernel
     assert len([v for v in vars(plant_kernel).values()
                 if isinstance(v, numba.core.registry.CPUDispatcher)]) >= 7
 
@@ -228,11 +212,11 @@ def test_without_numba_the_numpy_path(monkeypatch):
     """numba not importable: ``kernels_enabled()`` is False and BatchPlant steps with numpy."""
     import sys
 
-    import quad_batch
+    import quad_kernels
     monkeypatch.setitem(sys.modules, 'numba', None)       # import numba raises ImportError
     for name in (*kernels.KERNEL_MODULES, 'jit'):
-        monkeypatch.delitem(sys.modules, f'quad_batch.{name}', raising=False)
-        monkeypatch.delattr(quad_batch, name, raising=False)
+        monkeypatch.delitem(sys.modules, f'quad_kernels.{name}', raising=False)
+        monkeypatch.delattr(quad_kernels, name, raising=False)
     kernels.cache_clear()
     try:
         assert not kernels.kernels_enabled()

@@ -1,4 +1,4 @@
-"""The Dryden wind kernel (``quad_batch.wind_kernel``) against ``BatchDryden``'s numpy path,
+"""The Dryden wind kernel (``quad_kernels.wind``) against ``BatchDryden``'s numpy path,
 bit for bit.
 
 Two ``BatchDryden`` s of one batch, one made with the kernels on, one with
@@ -133,7 +133,7 @@ def test_kernel_equals_numpy_bit_for_bit(form, monkeypatch):
 def test_the_mil_filter_runs_both_branches_of_sinh_minus_x():
     """The inputs above reach ``th >= 0.5`` (``sinh(x) - x``) and the series below it."""
     th = np.array([1e-4, 0.1, 0.49, 0.5, 0.7, 3.0])
-    from quad_batch import wind_kernel as k
+    from quad_kernels import wind as k
     with np.errstate(all='ignore'):
         numpy_values = wind._sinh_minus_x(th)
     kernel_values = np.array([k._sinh_minus_x(x) for x in th])

@@ -69,8 +69,8 @@ class BatchedEsoMpcPositionLaw:
         self._de = np.empty((3, self.cases))
         self._acc = np.empty((2, self.cases))
         self._comp = np.empty((2, self.cases))
-        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
-        self._kernel = kernels.kernel('control_kernel')
+        #: ``quad_kernels.control`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control')
         if self._kernel is not None:
             self._packed = self._kernel.pack_position(self)
 
@@ -127,7 +127,7 @@ class BatchedEsoMpcPositionLaw:
 
     def _step_kernel(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
                      ) -> AttitudeSetpoint:
-        """``step`` in one call of ``control_kernel.eso_mpc_position`` (the same floats)."""
+        """``step`` in one call of ``quad_kernels.control.eso_mpc_position`` (the same floats)."""
         k, n = self._kernel, self.cases
         assert k is not None
         r = k.row
@@ -163,8 +163,8 @@ class BatchedEsoMpcAttitudeLaw:
         self._e = np.empty((3, self.cases))
         self._rates = np.empty((3, self.cases))
         self._d = np.empty((3, self.cases))
-        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
-        self._kernel = kernels.kernel('control_kernel')
+        #: ``quad_kernels.control`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control')
         if self._kernel is not None:
             self._packed = self._kernel.pack_attitude(self)
 
@@ -193,7 +193,7 @@ class BatchedEsoMpcAttitudeLaw:
 
     def _step_kernel(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
                      ) -> AttitudeCommand:
-        """``step`` in one call of ``control_kernel.eso_mpc_attitude`` (the same floats)."""
+        """``step`` in one call of ``quad_kernels.control.eso_mpc_attitude`` (the same floats)."""
         k, n = self._kernel, self.cases
         assert k is not None
         r = k.row

@@ -48,8 +48,8 @@ class BatchedPidPositionLaw:
         self._e = np.empty((3, self.cases))
         self._de = np.empty((3, self.cases))
         self._tmp = np.empty((3, self.cases))
-        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
-        self._kernel = kernels.kernel('control_kernel')
+        #: ``quad_kernels.control`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control')
         self._pack()
 
     def _pack(self) -> None:
@@ -100,7 +100,7 @@ class BatchedPidPositionLaw:
 
     def _step_kernel(self, meas: Measurement, ref: ReferenceSample, disturbance: Vec3
                      ) -> AttitudeSetpoint:
-        """``step`` in one call of ``control_kernel.pid_position`` (the same floats)."""
+        """``step`` in one call of ``quad_kernels.control.pid_position`` (the same floats)."""
         k, n = self._kernel, self.cases
         assert k is not None
         r = k.row
@@ -128,8 +128,8 @@ class BatchedPidAttitudeLaw:
         self._integral = np.zeros((3, self.cases))
         self._tmp = np.empty((3, self.cases))
         self._d = np.empty((3, self.cases))
-        #: ``control_kernel`` when the compiled kernels are on, with this law's constants
-        self._kernel = kernels.kernel('control_kernel')
+        #: ``quad_kernels.control`` when the compiled kernels are on, with this law's constants
+        self._kernel = kernels.kernel('control')
         self._pack()
 
     def _set_gains(self, params: Params) -> None:
@@ -169,7 +169,7 @@ class BatchedPidAttitudeLaw:
 
     def _step_kernel(self, meas: Measurement, setpoint: AttitudeSetpoint, disturbance: Vec3
                      ) -> AttitudeCommand:
-        """``step`` in one call of ``control_kernel.pid_attitude`` (the same floats)."""
+        """``step`` in one call of ``quad_kernels.control.pid_attitude`` (the same floats)."""
         k, n = self._kernel, self.cases
         assert k is not None
         r = k.row

@@ -1,7 +1,7 @@
 """``BatchDryden.step`` (an active step) as one numba kernel: the same floats, bit for bit.
 
 Imported only through ``quad_batch.kernels`` (it imports numba at the top): ``BatchDryden``
-calls ``step`` here when ``kernels.kernel('wind_kernel')`` gives this module, and its numpy
+calls ``step`` here when ``kernels.kernel('wind')`` gives this module, and its numpy
 path otherwise.
 
 ``dryden_step`` is one loop over the cases.  Inside it, the numpy path's arithmetic
@@ -13,7 +13,7 @@ same comparison so NaN goes the same way).  ``quad_wind.dryden``'s constants (``
 altitude bounds, ``sqrt(3)``, ``2 - sqrt(3)``) come in as arguments from ``quad_batch.wind``,
 so they are the very floats of the scalar model.
 
-* No ``fastmath``, no ``parallel`` (``quad_batch.jit``): no FMA, no re-ordering.
+* No ``fastmath``, no ``parallel`` (``quad_kernels.jit``): no FMA, no re-ordering.
 * The helpers are restated here (``_first_order``, ``_second_order``, ``_sinh_minus_x``),
   inlined at numba's IR level (``inline='always'``), and the kernel calls nothing defined
   in another file: numba keys its cache on this file's contents only.
@@ -31,14 +31,11 @@ so they are the very floats of the scalar model.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from .jit import jit as _jit
-
-if TYPE_CHECKING:   # pragma: no cover
-    from .wind import BatchDryden
 
 
 @_jit(inline='always')
@@ -214,7 +211,7 @@ def padded(rows: int, n: int) -> np.ndarray:
     return np.empty((rows, n + PAD))[:, :n]
 
 
-def cache(wind: 'BatchDryden', constants: tuple[float, ...]
+def cache(wind: Any, constants: tuple[float, ...]
           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(P, Q, K) of ``dryden_step`` for ``wind``: its per-case constants (its own arrays'
     floats), dt and ``constants`` (FEET, the altitude bounds in feet, sqrt(3), 2 - sqrt(3)
@@ -239,7 +236,7 @@ def _row(x: Any, n: int) -> np.ndarray:
     return a
 
 
-def step(wind: 'BatchDryden', base: int, position: Sequence[Any], velocity: Sequence[Any],
+def step(wind: Any, base: int, position: Sequence[Any], velocity: Sequence[Any],
          constants: tuple[float, ...]) -> np.ndarray:
     """An active step of ``wind`` through ``dryden_step``: ``wind.y`` advanced in place;
     returns the step's (6, B) rows (vx, vy, vz, u, v, w), a fresh (``padded``) array.

@@ -4,7 +4,7 @@ the numpy path, bit for bit.
 Imported only through ``quad_batch.kernels`` (it imports numba at the top).  Each kernel is one
 loop over the cases on plain float64 scalars, in the numpy path's order of operations
 (``a + b + c`` is ``(a + b) + c``, nothing re-associated), without fastmath or parallel
-(``quad_batch.jit``):
+(``quad_kernels.jit``):
 
 * ``measure``: ``quad_batch.measurement.measure`` of a (13, B) odometry row into the rows of
   one (``M_ROWS``, B) array (``M_VELOCITY`` .. ``M_ROTATION``: velocity, Euler angles, Euler

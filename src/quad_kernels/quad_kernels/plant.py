@@ -12,7 +12,7 @@ the probe of docs/numba_probe.md (``benchmarks/numba_plant.py``), moved here unc
 
 * **No** ``fastmath`` and **no** ``parallel``: LLVM gets no ``contract`` / ``reassoc`` flags,
   so no FMA and no re-ordering (the probe found 0 FMA instructions in the machine code).
-  ``test_plant_kernel.py`` checks the options.
+  ``test_quad_kernels/plant.py`` checks the options.
 * ``_rhs`` is inlined at numba's IR level (``inline='always'``): as a called function its
   13- and 21-float tuples went through memory (0.50 instead of 0.33 us per case-step).
 * ``error_model='numpy'``: a float division by zero gives inf / NaN as in numpy instead of a
@@ -34,15 +34,11 @@ Any change to the plant's arithmetic is made three times (``quad_sim.plant``, th
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from .jit import jit as _jit
-
-if TYPE_CHECKING:   # pragma: no cover
-    from .plant import BatchPlant
-
 
 # columns of the per-case constants (B, NC), one row per case (contiguous for the kernel)
 LAM, MU, ARM, LAM_ARM, RHO_AREA2, K_WIND, MASS, GRAVITY = 0, 1, 2, 3, 4, 5, 6, 7
@@ -53,7 +49,7 @@ HORIZONTAL_ON, ROTOR_DRAG_ON, TAU, SLEW = 27, 28, 29, 30
 NC = 31
 
 
-def pack(plant: 'BatchPlant') -> np.ndarray:
+def pack(plant: Any) -> np.ndarray:
     """The (B, NC) constants of a ``quad_batch.plant.BatchPlant``, its own arrays' floats."""
     c = np.zeros((plant.n, NC))
     c[:, LAM], c[:, MU], c[:, ARM], c[:, LAM_ARM] = plant.lam, plant.mu, plant.arm, plant.lam_arm
@@ -375,7 +371,7 @@ def _row(x: Any, n: int) -> np.ndarray:
     return a
 
 
-def step(plant: 'BatchPlant', control: Sequence[Any], wind: Any, wrench: np.ndarray,
+def step(plant: Any, control: Sequence[Any], wind: Any, wrench: np.ndarray,
          rotors: np.ndarray, integrate: bool) -> None:
     """``BatchPlant.step`` through ``plant_step``: ``plant.state`` and ``plant.rotor_speeds``
     in place, ``wrench`` (6, B) and ``rotors`` (5, B) written."""

@@ -2,7 +2,7 @@
 batched eso_mpc and pid laws, the same floats as their numpy paths, bit for bit.
 
 Imported only through ``quad_batch.kernels`` (it imports numba at the top).  The parts ask
-``kernels.kernel('control_kernel')`` when they are made and keep their numpy path
+``kernels.kernel('control')`` when they are made and keep their numpy path
 (``QUAD_BATCH_KERNELS=0``) as the reference:
 
 * ``position_bank`` / ``attitude_bank``: what ``BatchPositionCore.step`` /
@@ -38,16 +38,11 @@ changes no float: each case's operations are the same whatever the block.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from .jit import jit as _jit
-
-if TYPE_CHECKING:   # pragma: no cover
-    from .laws.eso_mpc import BatchedEsoMpcAttitudeLaw, BatchedEsoMpcPositionLaw
-    from .laws.mpc import BatchedFirstMove
-    from .laws.pid import BatchedPidAttitudeLaw, BatchedPidPositionLaw
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -81,7 +76,7 @@ def row(x: Any, n: int) -> np.ndarray:
     return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (n,)))
 
 
-def pack_first_move(mpc: 'BatchedFirstMove', unit: bool = False) -> np.ndarray:
+def pack_first_move(mpc: Any, unit: bool = False) -> np.ndarray:
     """The (B, G, L, n + 1) gains of ``mpc``: per case, model and term ``(lam, c_0, ..)``, or
     with ``unit`` the b = 1 divisor ``mpc.unit_div`` (its float) in place of ``lam``."""
     head = mpc.unit_div if unit else mpc.lam
@@ -89,7 +84,7 @@ def pack_first_move(mpc: 'BatchedFirstMove', unit: bool = False) -> np.ndarray:
     return np.ascontiguousarray(gains.transpose(3, 2, 1, 0))
 
 
-def pack_position(law: 'BatchedEsoMpcPositionLaw') -> tuple[np.ndarray, np.ndarray,
+def pack_position(law: Any) -> tuple[np.ndarray, np.ndarray,
                                                                np.ndarray]:
     """The (B, NP) constants and the z (B, 1, L, 4) and x-y (B, 2, L, 4) MPC gains of a
     ``BatchedEsoMpcPositionLaw``, its own arrays' floats."""
@@ -100,7 +95,7 @@ def pack_position(law: 'BatchedEsoMpcPositionLaw') -> tuple[np.ndarray, np.ndarr
     return c, pack_first_move(law.mpc_z), pack_first_move(law.mpc_xy)
 
 
-def pack_pid_position(law: 'BatchedPidPositionLaw') -> np.ndarray:
+def pack_pid_position(law: Any) -> np.ndarray:
     """The (B, NP + 9) constants and gains of a ``BatchedPidPositionLaw`` (made again when
     its gains change)."""
     c = np.zeros((law.cases, NP + 9))
@@ -111,7 +106,7 @@ def pack_pid_position(law: 'BatchedPidPositionLaw') -> np.ndarray:
     return c
 
 
-def pack_pid_attitude(law: 'BatchedPidAttitudeLaw') -> np.ndarray:
+def pack_pid_attitude(law: Any) -> np.ndarray:
     """The (B, NA + 4) inertia terms, gains and time step of a ``BatchedPidAttitudeLaw``."""
     c = np.zeros((law.cases, NA + 4))
     c[:, IX], c[:, IY], c[:, IZ] = law.inertia.diag
@@ -121,7 +116,7 @@ def pack_pid_attitude(law: 'BatchedPidAttitudeLaw') -> np.ndarray:
     return c
 
 
-def pack_attitude(law: 'BatchedEsoMpcAttitudeLaw') -> tuple[np.ndarray, np.ndarray]:
+def pack_attitude(law: Any) -> tuple[np.ndarray, np.ndarray]:
     """The (B, NA) inertia terms and the (B, 3, L, 3) b = 1 MPC gains of a
     ``BatchedEsoMpcAttitudeLaw``."""
     c = np.zeros((law.cases, NA))

@@ -1,7 +1,7 @@
 """``BatchPlant.check`` as one numba kernel: the same verdicts and state, bit for bit.
 
 Imported only through ``quad_batch.kernels`` (it imports numba at the top): ``BatchPlant``
-calls ``check`` here when ``kernels.kernel('check_kernel')`` gives this module, and its
+calls ``check`` here when ``kernels.kernel('check')`` gives this module, and its
 numpy path otherwise.
 
 ``check_state`` is one loop over the cases doing the numpy path's tests in its order: a
@@ -15,20 +15,17 @@ and clamp is the numpy path's ``np.where`` with the same comparison (``x ** 2`` 
 square, ``x * x``).  It writes a code per case (``FINE``, ``NON_FINITE``, ``CRASH``,
 ``TILT``) and the speed and clamped cosine the failure texts print; the texts themselves are
 made in ``quad_batch.plant`` (one place for both paths).  No fastmath, no parallel
-(``quad_batch.jit``); it calls nothing defined in another file (numba keys its cache on this
+(``quad_kernels.jit``); it calls nothing defined in another file (numba keys its cache on this
 file's contents only).
 """
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from .jit import jit as _jit
-
-if TYPE_CHECKING:   # pragma: no cover
-    from .plant import BatchPlant
 
 FINE, NON_FINITE, CRASH, TILT = 0, 1, 2, 3
 
@@ -86,7 +83,7 @@ def check_state(S, crash_speed, max_tilt, level, code, speed, cos_tilt, zero):
 LEVEL_MARGIN = 1e-6
 
 
-def work(plant: 'BatchPlant') -> tuple[np.ndarray, ...]:
+def work(plant: Any) -> tuple[np.ndarray, ...]:
     """The work arrays of ``check`` for ``plant``: (code, speed, cos_tilt), the levels and
     the finiteness sums.
 
@@ -104,7 +101,7 @@ def work(plant: 'BatchPlant') -> tuple[np.ndarray, ...]:
     return np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), level, np.empty(n)
 
 
-def check(plant: 'BatchPlant', code: np.ndarray, speed: np.ndarray, cos_tilt: np.ndarray,
+def check(plant: Any, code: np.ndarray, speed: np.ndarray, cos_tilt: np.ndarray,
           level: np.ndarray, zero: np.ndarray) -> int:
     """``check_state`` on ``plant.state`` (clamped in place) into the (B,) work arrays."""
     return check_state(plant.state, plant.crash_speed, plant.max_tilt, level, code, speed,

@@ -2,7 +2,7 @@
 for bit, as its numpy path.
 
 Imported only through ``quad_batch.kernels`` (it imports numba at the top):
-``StreamingMetrics`` asks ``kernels.kernel('metrics_kernel')`` when it is made and uses the
+``StreamingMetrics`` asks ``kernels.kernel('metrics')`` when it is made and uses the
 numpy path when that is None (``QUAD_BATCH_KERNELS=0``).
 
 * ``gather``: the copy ``finish`` reduces, a few cases' series turned from the kept (steps,
@@ -17,7 +17,7 @@ numpy path when that is None (``QUAD_BATCH_KERNELS=0``).
   -0.0 (``_clip``, ``_maximum``, ``_minimum``, ``_wrap``).  They read and write ~60 rows
   of B doubles at once: ``metrics.padded`` keeps those rows out of one cache set.
 
-Same rules as ``plant_kernel``: ``quad_batch.jit`` (no fastmath, no parallel, cache=True),
+Same rules as ``quad_kernels.plant``: ``quad_kernels.jit`` (no fastmath, no parallel, cache=True),
 and nothing here calls a function defined in another file (numba keys its cache on this
 file's contents).
 """
@@ -88,7 +88,7 @@ def _minimum(a: float, b: float) -> float:
 @_jit(inline='always')
 def _wrap(a: float) -> float:
     """``metrics._wrap``: ``(a + pi) % (2 pi) - pi``; numba's float ``%`` is Python's, which
-    is ``np.remainder``'s (``test_metrics_kernel.py`` checks it)."""
+    is ``np.remainder``'s (``test_quad_kernels/metrics.py`` checks it)."""
     return (a + _PI) % _TWO_PI - _PI
 
 

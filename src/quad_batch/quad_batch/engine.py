@@ -29,6 +29,7 @@ from quad_common.records import RunRecord
 from quad_common.samples import AttitudeSetpoint, ReferenceSample
 from quad_common.steps import step_count
 from quad_control.reference_core import ReferenceCore
+from quad_kernels import layout
 
 from . import adapter, kernels
 from .measurement import measure
@@ -247,7 +248,7 @@ class _Lead:
         if kern is not None:
             # the truth's measurement is read for its position and velocity only (the wind),
             # unless the sensor hands the truth on: then it is the odometry's, made in full
-            truth = np.empty((13, self.plant.n))
+            truth = layout.rows(13, self.plant.n)
             mt, bad_t = kern.truth_motion(self.plant.state, truth)
             odom = self.sensor.measure(k, truth)
             mo, bad_o = kern.measure_row(odom)
@@ -317,8 +318,8 @@ def run_batch(cases: Sequence[Params], *, record: bool = False) -> list[CaseResu
     hist = ({key: np.zeros((n + 1, len(f), n_cases)) for key, f in TOPIC_FIELDS.items()}
             if record else None)
     stream = StreamingMetrics([{**c['plant'], **c['wind']} for c in cases], n, dt)
-    wrench = np.empty((6, n_cases))
-    rotors = np.empty((5, n_cases))
+    wrench = layout.rows(6, n_cases)
+    rotors = layout.rows(5, n_cases)
     start = time.perf_counter()
     with np.errstate(all='ignore'):
         for k in range(n + 1):

@@ -21,6 +21,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quad_kernels import layout
+
 from . import kernels
 
 Array = np.ndarray
@@ -54,14 +56,6 @@ METRIC_NAMES = frozenset((
     'recorder_wall_time', 'recorder_real_time_factor', 'defaulted_parameters', 'absent_topics',
     'rmse_3d_last_5s', 'force_effort', 'moment_effort'))
 RUN_FACTS = frozenset(('scenario', 'seed', 'parameter_hash'))
-
-
-def padded(b: int) -> int:
-    """The row length for ``b`` cases' rows: ``b + 8`` when ``b`` is a multiple of 16, so
-    that consecutive rows start in different L1 cache sets (rows of 1024 doubles, 8 KB
-    apart, all fall in one set: the kernels, which read and write ~60 rows at once, ran 4x
-    slower); the arrays are the first ``b`` columns of these rows."""
-    return b + 8 if b % 16 == 0 else b
 
 
 def _normalised(qx: Array, qy: Array, qz: Array, qw: Array) -> tuple[Array, ...]:
@@ -105,8 +99,7 @@ class StreamingMetrics:
         self.w1 = np.array([round(p['wind_end'] * _US) for p in params], dtype=np.int64)
         self.stamps = np.arange(last_step + 1, dtype=float) * float(dt)
         self.keys = np.round(self.stamps * _US).astype(np.int64)
-        row = padded(n)
-        self.series = np.zeros((last_step + 1, N_SERIES, row))[:, :, :n]
+        self.series = layout.rows(last_step + 1, N_SERIES, n, zeros=True)
         self.max_tilt = np.full(n, -np.inf)
         self.max_w = np.full(n, -np.inf)
         self.min_w = np.full(n, np.inf)
@@ -114,14 +107,14 @@ class StreamingMetrics:
         #: the inputs of up to BLOCK steps not yet in the series, and whether each case
         #: was flying at each of them
         self.block = max(1, min(BLOCK, BLOCK_ELEMENTS // max(n, 1)))
-        self.inputs = np.empty((self.block, _N_IN, row))[:, :, :n]
+        self.inputs = layout.rows(self.block, _N_IN, n)
         self.active = np.empty((self.block, n), dtype=bool)
         self.block_start = 0
         self.filled = 0
         #: ``quad_kernels.metrics`` when the compiled kernels are on, else None (the numpy path)
         self._kernel = kernels.kernel('metrics')
         #: the kernel's flush: the arguments of the angle functions (6), the angles (4)
-        self.scratch = (np.empty((10, self.block, row))[:, :, :n] if self._kernel is not None
+        self.scratch = (layout.rows(10, self.block, n) if self._kernel is not None
                         else None)
 
     def step(self, k: int, v: Mapping[str, Any], active: Array) -> None:

@@ -20,6 +20,7 @@ import numpy as np
 
 from quad_common.measurement import Measurement
 from quad_control.eso import LinearESO
+from quad_kernels import layout
 
 from . import kernels
 
@@ -132,7 +133,7 @@ class BatchPositionCore(_Compensated):
         if k is not None:
             n, r = obs.n, k.row
             pos, axis = meas.position, meas.thrust_axis
-            out = np.empty((9, n))
+            out = layout.rows(9, n)
             k.position_bank(obs.E, obs.kernel_constants,
                             (self.mass, r(setpoint.thrust, n), r(axis[0], n), r(axis[1], n),
                              r(axis[2], n), r(pos[0], n), r(pos[1], n), r(pos[2], n)), out)
@@ -161,7 +162,7 @@ class BatchAttitudeCore(_Compensated):
         if k is not None:
             n, r = obs.n, k.row
             angles, virtual = meas.euler, command.virtual
-            out = np.empty((9, n))
+            out = layout.rows(9, n)
             k.attitude_bank(obs.E, obs.kernel_constants,
                             (r(angles[0], n), r(angles[1], n), r(angles[2], n),
                              r(virtual[0], n), r(virtual[1], n), r(virtual[2], n)), out)

@@ -26,6 +26,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from quad_common.rotations import quaternion_wxyz_from_euler
+from quad_kernels import layout
 from quad_sim.plant import PlantConfig, motor_response
 
 from . import kernels
@@ -208,8 +209,8 @@ class BatchPlant:
         self._check_kernel = kernels.kernel('check')
         self._check_work: tuple[Array, ...] = (
             self._check_kernel.work(self) if self._check_kernel is not None else ())
-        self.state = np.empty((13, self.n))
-        self.rotor_speeds = np.empty((4, self.n))
+        self.state = layout.rows(13, self.n)
+        self.rotor_speeds = layout.rows(4, self.n)
         #: the rotation of ``state`` made by ``odometry`` (reused by the step's first stage)
         self._rotation: Array | None = None
         #: the RK4 stage derivatives and stage state, reused every step (a fresh 4 x 13 x B

@@ -13,6 +13,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quad_kernels import layout
 from quad_sim.sensors import DRAWS_PER_STEP, SENSOR_STREAM, SENSORS, IdentitySensor, NoisySensor
 
 from . import kernels
@@ -60,7 +61,7 @@ class BatchNoisy:
                        else np.empty((BLOCK, DRAWS_PER_STEP, n)))
         self.row = BLOCK
         self.next_k = 0
-        self.history = np.empty((self.latency + 1, 13, n))
+        self.history = layout.rows(self.latency + 1, 13, n)
 
     def _refill(self) -> None:
         """The next block of each case's stream (kernel layout), when the last is used up."""
@@ -137,7 +138,7 @@ class BatchNoisy:
         the history (the same floats as the numpy path's copy into it)."""
         self._refill()
         d = self.latency
-        meas = np.empty_like(truth) if d == 0 else self.history[k % (d + 1)]
+        meas = layout.rows(*truth.shape) if d == 0 else self.history[k % (d + 1)]
         kern.noisy(truth, self.buffer, self.row, self.sigmas, self.biases, meas)
         self.row += 1
         if d == 0:
@@ -145,7 +146,7 @@ class BatchNoisy:
         late = self.history[max(k - d, 0) % (d + 1)]
         if self.scope == 'all':
             return late.copy()
-        out = np.empty_like(truth)
+        out = layout.rows(*truth.shape)
         kern.translation_from(late, meas, out)
         return out
 

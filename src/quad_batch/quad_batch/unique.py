@@ -5,6 +5,8 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from quad_kernels import layout
+
 
 def _key(params: Mapping[str, Any], ignore: Iterable[str]) -> str:
     skip = set(ignore)
@@ -40,7 +42,7 @@ class Broadcast:
         """Per field, the (B,) array of every case's value."""
         values = np.array([tuple(fn(o)) for o in self.objects], dtype=float)
         if self.single:             # one (fields, B) array filled at once, not a np.full each
-            out = np.empty((values.shape[1], self.n))
+            out = layout.rows(values.shape[1], self.n)
             out[...] = values[0][:, None]
             return tuple(out)
         return tuple(np.take(values.T.copy(), self.index, axis=1))

@@ -21,6 +21,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quad_kernels import layout
 from quad_wind.dryden import _C, _H_MAX_FT, _H_MIN_FT, _SQRT3, FEET, DrydenConfig
 from quad_wind.models import WIND_MODELS, dryden_mil, dryden_paper
 
@@ -46,12 +47,6 @@ def window_steps(params: Mapping[str, Any], last_step: int) -> tuple[int, ...]:
 def _window(dt: float, start: float, end: float, last_step: int) -> tuple[int, ...]:
     t_on, t_off = start - 1e-9, end - 1e-9
     return tuple(k for k in range(last_step + 1) if not (k * dt < t_on or k * dt >= t_off))
-
-
-def _padded(rows: int, n: int) -> Array:
-    """A (rows, n) view of a (rows, n + 8) array: its rows' elements i are one cache line
-    apart in the caches' sets (with n = 1024 unpadded rows, 8 KB apart, share one L1 set)."""
-    return np.empty((rows, n + 8))[:, :n]
 
 
 def _sinh_minus_x(x: Array) -> Array:
@@ -112,8 +107,8 @@ class BatchDryden:
         self.s = np.array([b for _, b in cs])
         self.active = frozenset(active)
         self.rngs = [np.random.default_rng(c.seed) for c in configs]
-        #: yu, yv, yw, xv, xw: rows of a padded array (``_padded``: not all in one cache set)
-        self.y = _padded(5, self.n)
+        #: yu, yv, yw, xv, xw: rows of a padded array (``layout.rows``: not all in one cache set)
+        self.y = layout.rows(5, self.n)
         self.y[...] = 0.0
         self.zero = True
         #: each case's next BLOCK active steps of normals, contiguous per case (its generator
@@ -121,7 +116,7 @@ class BatchDryden:
         #: the (B, BLOCK * per_step) view of a buffer whose rows are an odd number of cache
         #: lines apart (6 KB apart, a step's reads of the cases map to 32 L2 sets only; the
         #: padding measured a small gain, about 1-2 us per step at B = 1024)
-        self.buffer = np.empty((self.n, BLOCK * self.per_step + 8))[:, :BLOCK * self.per_step]
+        self.buffer = layout.rows(self.n, BLOCK * self.per_step)
         self.row = BLOCK
         self.mean_out = (self.mean[0], self.mean[1], self.mean[2])
         #: ``quad_kernels.wind`` when the compiled kernels are on (``kernels.kernel``), else None

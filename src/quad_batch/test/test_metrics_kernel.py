@@ -29,6 +29,7 @@ import pytest
 
 from quad_batch import kernels
 from quad_batch import metrics as qm
+from quad_kernels import layout
 from quad_kernels.metrics import _clip, _maximum, _minimum, _wrap
 
 pytestmark = pytest.mark.filterwarnings('ignore::RuntimeWarning')   # NaN / inf inputs
@@ -155,8 +156,9 @@ def test_flush_kernel_equals_numpy(monkeypatch, condition, b):
 
 
 def test_padded_rows():
-    """Rows of a multiple of 16 cases are padded (cache sets), others are not."""
-    assert qm.padded(1024) == 1032 and qm.padded(1000) == 1000 and qm.padded(3) == 3
+    """The series' and inputs' rows are padded (``layout.rows``: cache sets)."""
+    sm = qm.StreamingMetrics(_params(1024, np.random.default_rng(0)), 10, 0.01)
+    assert sm.series.strides[-2] == sm.inputs.strides[-2] == 8 * (1024 + layout.PAD)
     sm = qm.StreamingMetrics(_params(32, np.random.default_rng(0)), 4, 0.01)
     assert sm.series.shape == (5, qm.N_SERIES, 32) and sm.series.strides[1] == 40 * 8
     assert not math.isnan(float(sm.series.sum()))

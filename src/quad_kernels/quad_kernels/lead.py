@@ -41,6 +41,7 @@ import numpy as np
 
 from quad_common.measurement import QUATERNION_NORM_TOLERANCE, Measurement
 
+from . import layout
 from .jit import jit as _jit
 
 #: rows of ``measure`` 's output: world velocity (3), roll, pitch, yaw, their rates, the
@@ -252,7 +253,7 @@ def measurement(row: np.ndarray, out: np.ndarray) -> Measurement:
 def measure_row(row: np.ndarray) -> tuple[Measurement, np.ndarray]:
     """``measurement.measure(row)`` by the kernel (fresh output arrays)."""
     n = row.shape[1]
-    out, bad = np.empty((M_ROWS, n)), np.empty(n, dtype=np.bool_)
+    out, bad = layout.rows(M_ROWS, n), np.empty(n, dtype=np.bool_)
     measure(row, out, bad, QUATERNION_NORM_TOLERANCE)
     return measurement(row, out), bad
 
@@ -262,7 +263,7 @@ def truth_motion(state: np.ndarray, row: np.ndarray) -> tuple[Motion, np.ndarray
     velocity of ``measurement.measure`` of it and its bad mask (the same verdict), without
     the Euler angles and rates (``truth_velocity``)."""
     n = row.shape[1]
-    velocity, bad = np.empty((3, n)), np.empty(n, dtype=np.bool_)
+    velocity, bad = layout.rows(3, n), np.empty(n, dtype=np.bool_)
     truth_velocity(state, row, velocity, bad, QUATERNION_NORM_TOLERANCE, RATE_BOUND)
     return Motion((row[0], row[1], row[2]), (velocity[0], velocity[1], velocity[2])), bad
 

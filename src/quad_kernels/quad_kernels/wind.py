@@ -35,6 +35,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from . import layout
 from .jit import jit as _jit
 
 
@@ -199,16 +200,10 @@ def _outputs(out, P, i, yu, yv, yw):
     out[5, i] = yw
 
 
-#: doubles added to a (k, B) array's rows (``padded``): with a row stride of B = 1024
-#: doubles (8 KB) every row's element i maps to one L1 set; unpadded, the kernel timed up to
-#: 2x slower when y and out sat at nearby heap offsets (mod 4 KB), padded it did not
-PAD = 8
-
-
-def padded(rows: int, n: int) -> np.ndarray:
-    """A (rows, n) float64 view of a (rows, n + PAD) array (each row contiguous, rows one
-    cache line apart in the sets)."""
-    return np.empty((rows, n + PAD))[:, :n]
+def padded(k: int, n: int) -> np.ndarray:
+    """A (k, n) array of ``layout.rows`` (unpadded, the kernel timed up to 2x slower when
+    ``y`` and ``out`` sat at nearby heap offsets, mod 4 KB; padded it did not)."""
+    return layout.rows(k, n)
 
 
 def cache(wind: Any, constants: tuple[float, ...]

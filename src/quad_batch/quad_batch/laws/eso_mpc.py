@@ -14,6 +14,7 @@ from quad_common.measurement import Measurement
 from quad_common.samples import AttitudeCommand, AttitudeSetpoint, ControlInput, ReferenceSample
 from quad_control.equations import double_integrator_model, integral_error_model
 from quad_control.mpc import LinearMPC
+from quad_kernels import layout
 
 from .. import kernels
 from .common import (
@@ -132,7 +133,7 @@ class BatchedEsoMpcPositionLaw:
         assert k is not None
         r = k.row
         pos, vel = meas.position, meas.velocity
-        out = np.empty((3, n))
+        out = layout.rows(3, n)
         k.eso_mpc_position(
             (r(pos[0], n), r(pos[1], n), r(pos[2], n), r(vel[0], n), r(vel[1], n),
              r(vel[2], n), r(meas.thrust_axis[2], n), r(meas.euler[2], n), r(ref.x, n),
@@ -198,7 +199,7 @@ class BatchedEsoMpcAttitudeLaw:
         assert k is not None
         r = k.row
         angles, rates = meas.euler, meas.euler_rates
-        out = np.empty((6, n))
+        out = layout.rows(6, n)
         k.eso_mpc_attitude(
             (r(angles[0], n), r(angles[1], n), r(angles[2], n), r(setpoint[0], n),
              r(setpoint[1], n), r(setpoint[2], n), r(rates[0], n), r(rates[1], n),

@@ -23,7 +23,9 @@ compiled kernels (numba) and without them (``QUAD_BATCH_KERNELS=0``), in that or
 run; each row says which (``kernels``: what ``quad_batch.kernels.kernels_enabled()`` gave).
 A list like ``on,off,on,off`` interleaves repeats.  The sweep's worker processes inherit
 the setting (a new LocalCluster per sweep).  ``--no-memory``: scaling without the untimed
-tracemalloc run.
+tracemalloc run.  ``--repeats N``: scaling times each batch N times in one process; the
+first pays the first touch of its fresh memory (page faults and zeroing by the kernel), the
+later ones reuse the freed memory.
 
 Usage::
 
@@ -131,9 +133,11 @@ def scaling(args) -> list[dict[str, Any]]:
         for on in args.kernels:
             with _kernels(on) as used:
                 engine.run(cases[:16], record=False)  # numba's load outside the timing
-                t, cpu = time.perf_counter(), time.process_time()
-                engine.run(cases)
-                wall, cpu = time.perf_counter() - t, time.process_time() - cpu
+                timed = []
+                for _ in range(args.repeats):
+                    t, cpu = time.perf_counter(), time.process_time()
+                    engine.run(cases)
+                    timed.append((time.perf_counter() - t, time.process_time() - cpu))
                 peak = None
                 if args.memory:
                     # memory in a second run (tracemalloc slows every allocation: not timed)
@@ -141,13 +145,16 @@ def scaling(args) -> list[dict[str, Any]]:
                     engine.run(cases)
                     peak = tracemalloc.get_traced_memory()[1] / b
                     tracemalloc.stop()
-            row = {'mode': 'scaling', 'engine': 'batch', 'controller': args.controller,
-                   'engine_only': args.engine_only, 'kernels': used, 'B': b, 'steps': n,
-                   'us_per_case_step': wall / (b * n) * 1e6,
-                   'cpu_us_per_case_step': cpu / (b * n) * 1e6,
-                   'peak_bytes_per_case': peak, 'load': os.getloadavg()[0]}
-            out.append(row)
-            print(json.dumps(row), flush=True)
+            for rep, (wall, cpu) in enumerate(timed, 1):
+                # repeat 1 is the first batch of this size in the process: it pays the first
+                # touch of its fresh memory (the metric series: 311 MB at B = 1024, 20 s)
+                row = {'mode': 'scaling', 'engine': 'batch', 'controller': args.controller,
+                       'engine_only': args.engine_only, 'kernels': used, 'B': b, 'steps': n,
+                       'repeat': rep, 'us_per_case_step': wall / (b * n) * 1e6,
+                       'cpu_us_per_case_step': cpu / (b * n) * 1e6,
+                       'peak_bytes_per_case': peak, 'load': os.getloadavg()[0]}
+                out.append(row)
+                print(json.dumps(row), flush=True)
     return out
 
 
@@ -237,6 +244,9 @@ def main(argv=None) -> int:
     ap.add_argument('--kernels', default='on',
                     help="the batch engine with quad_batch's compiled kernels and/or without "
                          "(QUAD_BATCH_KERNELS=0), in this order: 'on', 'off', 'on,off', ...")
+    ap.add_argument('--repeats', type=int, default=1,
+                    help='scaling: time each batch this many times in the process (the first '
+                         'pays the first touch of its fresh memory, the later ones reuse it)')
     ap.add_argument('--no-memory', dest='memory', action='store_false',
                     help='scaling: skip the untimed tracemalloc run')
     ap.add_argument('--out', type=Path, default=None)

@@ -56,6 +56,7 @@ TIMING_TESTS = frozenset({
     'tests/test_own_node.py::test_gains_change_at_run_time_from_the_next_step_and_constants_stay',
     'tests/test_own_node.py::test_a_node_started_alone_gives_up_after_its_startup_timeout',
     'tests/test_own_node.py::test_two_copies_of_one_node_started_together_leave_exactly_one',
+    'tests/test_own_node.py::test_an_earlier_claim_of_a_copy_not_in_the_run_does_not_stop_the_run',
     'tests/test_own_node.py::test_a_timer_driven_replacement_is_told_to_run_free',
     'tests/test_own_node.py::test_a_node_restarted_mid_run_is_refused_in_one_line',
     'tests/test_plant_wind_nodes.py',

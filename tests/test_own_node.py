@@ -321,6 +321,60 @@ def test_two_copies_of_one_node_started_together_leave_exactly_one(tmp_path, dom
         assert np.array_equal(rec.data[topic], ref.data[topic]), topic
 
 
+def test_an_earlier_claim_of_a_copy_not_in_the_run_does_not_stop_the_run(tmp_path, domain_id):
+    """The copy the run started with stays: once the paced run is under way, a claim of the
+    wind node's name that is earlier than the running node's arrives (as from the earlier of
+    two copies started together when DDS discovery let the graph find the later one first:
+    CI once saw that run stall at step 90, the running copy gone).  The wind node, in the run,
+    keeps it, and the run completes bit for bit as the no-ROS loop."""
+    import os
+    import time
+
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+
+    from quad_bringup import launch, loop
+    from quad_ros.qos import announcement_qos
+
+    out = tmp_path / 'run'
+    children = launching.Children()
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    node = rclpy.create_node('claimant', namespace=topics.NAMESPACE, context=ctx)
+    now = [0.0]
+    node.create_subscription(
+        Clock, topics.CLOCK.name,
+        lambda m: now.__setitem__(0, m.clock.sec + m.clock.nanosec * 1e-9), 10)
+    claims = node.create_publisher(String, topics.NODE_CLAIMS.name, announcement_qos())
+    wind = f'/{topics.NAMESPACE}/{graph.WIND.name}'
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        proc = children.launch('--duration', '4', '--timeout', '120', '--real-time-factor', '1',
+                               '--domain-id', str(domain_id), out=out)
+        deadline = time.monotonic() + 90.0
+        while now[0] < 1.0 and proc.poll() is None and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        assert now[0] >= 1.0, f'the run did not get under way (clock {now[0]} s)'
+        claims.publish(String(data=f'{wind} 1 {os.getpid()}'))   # older than any real start
+        while proc.poll() is None and time.monotonic() < deadline + 60.0:
+            ex.spin_once(timeout_sec=0.05)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        children.close()
+    assert proc.returncode == 0, err[-3000:]
+    rec = launch.load_record(out / 'record.npz')
+    ref = loop.run(scenario.load([scenario.scenario_path('paper')], {'duration': 4.0}))
+    for topic in ref.data:
+        assert np.array_equal(rec.data[topic], ref.data[topic]), topic
+
+
 def test_a_timer_driven_replacement_is_told_to_run_free(tmp_path, domain_id):
     """``--without attitude_controller`` and a controller that publishes from its own timer
     on simulated time: it can never answer step 0 (the clock stands until it does), so

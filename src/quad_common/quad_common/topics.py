@@ -86,8 +86,9 @@ GRAPH_READY = Topic('graph_ready', 'std_msgs/msg/String', None, None,
                     'publisher matched and each output its subscribers (step 0 waits for all)',
                     per_step=False)
 NODE_CLAIMS = Topic('node_claims', 'std_msgs/msg/String', None, None,
-                    "once per lockstep node: '<name> <start time ns> <pid>'; of two copies of "
-                    'one node on a domain the one with the earlier claim stays, the other exits 2',
+                    "per lockstep node: '<name> <start time ns> <pid>', again with ' running' "
+                    'once it is in the run; of two copies of one node on a domain one in the '
+                    'run stays, else the earlier claim; the other exits 2',
                     per_step=False)
 RECORD_PROGRESS = Topic('record_progress', 'std_msgs/msg/Int64', None, None,
                         'the last step the recorder has written on every topic (-1: none yet); '

@@ -170,14 +170,16 @@ class LockstepNode(RunState, Node):
             self._join_probe = self.create_subscription(
                 message_class(topics.CLOCK_TYPE), topics.CLOCK.name, self._on_join_probe,
                 join_probe_qos(), raw=True)
-        # two copies of this node (two `ros2 run`s): the earlier claim stays, the later exits
+        # two copies of this node (two `ros2 run`s): a copy in the run stays; of two that are
+        # both in it or both not yet, the earlier claim stays; the other exits
         self._claim = (time.time_ns(), os.getpid())
+        self._in_run = False            # this node has answered (or, the plant, opened) a step
         self._fqn = f'{self.get_namespace().rstrip("/")}/{self.get_name()}'
         self._claims_pub = self.create_publisher(String, topics.NODE_CLAIMS.name,
                                                  announcement_qos())
         self.create_subscription(String, topics.NODE_CLAIMS.name, self._on_claim,
                                  announcement_subscription_qos())
-        self._claims_pub.publish(String(data=f'{self._fqn} {self._claim[0]} {self._claim[1]}'))
+        self._publish_claim()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._settled_since: float | None = None
         self._busy_since: float | None = None
@@ -206,17 +208,43 @@ class LockstepNode(RunState, Node):
         """Called once step ``k``'s outputs are out; a source node opens step ``k + 1``."""
 
     # --- start-up -----------------------------------------------------------------------------
+    def _publish_claim(self) -> None:
+        """Claim this node's name (``topics.NODE_CLAIMS``), marked ``running`` once it is in
+        the run (transient local, depth 1: the newest claim replaces the first)."""
+        running = ' running' if self._in_run else ''
+        self._claims_pub.publish(
+            String(data=f'{self._fqn} {self._claim[0]} {self._claim[1]}{running}'))
+
+    def _enter_run(self) -> None:
+        """This node takes part in the run from now (its first step out): say so in its
+        claim, so that a copy not in the run exits instead of this one."""
+        self._in_run = True
+        self._publish_claim()
+
     def _on_claim(self, msg: String) -> None:
-        """Another node's claim: a copy of this one with an earlier claim makes this one exit
-        (2); one with a later claim will exit, so this one waits for it to go."""
+        """Another node's claim.  Of two copies of this node, one already in the run stays
+        (DDS discovery, not the claims, decides which copy the graph finds first, so the
+        later claim may be the one the run started with); of two both in the run or both
+        not yet, the earlier claim stays.  The one that does not stay exits (2)."""
+        parts = msg.data.split(' ')
+        if len(parts) not in (3, 4) or parts[3:] not in ([], ['running']):
+            return
         try:
-            fqn, ns, pid = msg.data.split(' ')
-            claim = (int(ns), int(pid))
+            claim = (int(parts[1]), int(parts[2]))
         except ValueError:
             return
+        fqn, running = parts[0], len(parts) == 4
         if fqn != self._fqn or claim == self._claim:
             return
-        if claim < self._claim:
+        if running and not self._in_run:
+            self.fail(f'domain {self._domain()} already has {fqn} in the run (pid {claim[1]}): '
+                      'a second copy of this node or another graph on this domain; this copy '
+                      'exits (a second graph needs another ROS_DOMAIN_ID)',
+                      exit_codes.BAD_INPUT)
+        elif self._in_run and not running:
+            self.get_logger().warn(f'a second copy of {fqn} (pid {claim[1]}) started while '
+                                   'this one is in the run: it exits, this one stays')
+        elif claim < self._claim:
             ahead = (self._claim[0] - claim[0]) * 1e-9
             self.fail(f'domain {self._domain()} already has {fqn} (pid {claim[1]}, started '
                       f'{ahead:.3f} s before this one): a second copy of this node or another '
@@ -514,6 +542,8 @@ class LockstepNode(RunState, Node):
         for key, pub, encode in self._lead:
             pub.publish(encode(k, values[key]))
         self._lead_out = True
+        if not self._in_run:
+            self._enter_run()
 
     def _on_parameters_set(self, params: list) -> None:
         """Validated run-time changes (the on-set check ran): applied from the next step."""
@@ -537,6 +567,8 @@ class LockstepNode(RunState, Node):
         values = self.core.step(k, inputs)
         for key, pub, encode in self._step_outputs:
             pub.publish(encode(k, values[key]))
+        if not self._in_run:
+            self._enter_run()
         self.expected_step = k + 1
         if self._join_probe is not None:      # in the run from step 0: no late join
             self.destroy_subscription(self._join_probe)

@@ -88,7 +88,7 @@ def _minimum(a: float, b: float) -> float:
 @_jit(inline='always')
 def _wrap(a: float) -> float:
     """``metrics._wrap``: ``(a + pi) % (2 pi) - pi``; numba's float ``%`` is Python's, which
-    is ``np.remainder``'s (``test_quad_kernels/metrics.py`` checks it)."""
+    is ``np.remainder``'s (``src/quad_batch/test/test_metrics_kernel.py`` checks it)."""
     return (a + _PI) % _TWO_PI - _PI
 
 

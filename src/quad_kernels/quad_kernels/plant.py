@@ -12,7 +12,7 @@ the probe of docs/numba_probe.md (``benchmarks/numba_plant.py``), moved here unc
 
 * **No** ``fastmath`` and **no** ``parallel``: LLVM gets no ``contract`` / ``reassoc`` flags,
   so no FMA and no re-ordering (the probe found 0 FMA instructions in the machine code).
-  ``test_quad_kernels/plant.py`` checks the options.
+  ``src/quad_kernels/test/test_jit_options.py`` checks the options.
 * ``_rhs`` is inlined at numba's IR level (``inline='always'``): as a called function its
   13- and 21-float tuples went through memory (0.50 instead of 0.33 us per case-step).
 * ``error_model='numpy'``: a float division by zero gives inf / NaN as in numpy instead of a

@@ -151,3 +151,28 @@ def virtual_from_torques(torques: np.ndarray, rates: Sequence[np.ndarray], inert
 def as_tuple(a: np.ndarray) -> tuple[np.ndarray, ...]:
     """The rows of an (n, B) array as a tuple of (B,) arrays (views)."""
     return tuple(a)
+
+
+def position_kernel_inputs(kernel: Any, meas: Any, ref: Any, disturbance: Sequence[Any],
+                           n: int) -> tuple[np.ndarray, ...]:
+    """The 20 (n,) contiguous rows a position law's kernel (``quad_kernels.control``) takes:
+    position, velocity, the thrust axis' z, yaw, the reference's position, velocity and
+    acceleration, the disturbance estimate."""
+    r = kernel.row
+    pos, vel = meas.position, meas.velocity
+    return (r(pos[0], n), r(pos[1], n), r(pos[2], n), r(vel[0], n), r(vel[1], n),
+            r(vel[2], n), r(meas.thrust_axis[2], n), r(meas.euler[2], n), r(ref.x, n),
+            r(ref.y, n), r(ref.z, n), r(ref.vx, n), r(ref.vy, n), r(ref.vz, n),
+            r(ref.ax, n), r(ref.ay, n), r(ref.az, n), r(disturbance[0], n),
+            r(disturbance[1], n), r(disturbance[2], n))
+
+
+def attitude_kernel_inputs(kernel: Any, meas: Any, setpoint: Sequence[Any],
+                           disturbance: Sequence[Any], n: int) -> tuple[np.ndarray, ...]:
+    """The 12 (n,) contiguous rows an attitude law's kernel takes: Euler angles, the
+    setpoint's angles, Euler rates, the disturbance estimate."""
+    r = kernel.row
+    angles, rates = meas.euler, meas.euler_rates
+    return (r(angles[0], n), r(angles[1], n), r(angles[2], n), r(setpoint[0], n),
+            r(setpoint[1], n), r(setpoint[2], n), r(rates[0], n), r(rates[1], n),
+            r(rates[2], n), r(disturbance[0], n), r(disturbance[1], n), r(disturbance[2], n))

@@ -12,9 +12,11 @@ from .common import (
     Inertia,
     Params,
     as_tuple,
+    attitude_kernel_inputs,
     check_params,
     column,
     columns,
+    position_kernel_inputs,
     reference_angles,
     torques_from_virtual,
     wrap_angle,
@@ -104,16 +106,9 @@ class BatchedPidPositionLaw:
         """``step`` in one call of ``quad_kernels.control.pid_position`` (the same floats)."""
         k, n = self._kernel, self.cases
         assert k is not None
-        r = k.row
-        pos, vel = meas.position, meas.velocity
         out = layout.rows(3, n)
-        k.pid_position(
-            (r(pos[0], n), r(pos[1], n), r(pos[2], n), r(vel[0], n), r(vel[1], n),
-             r(vel[2], n), r(meas.thrust_axis[2], n), r(meas.euler[2], n), r(ref.x, n),
-             r(ref.y, n), r(ref.z, n), r(ref.vx, n), r(ref.vy, n), r(ref.vz, n),
-             r(ref.ax, n), r(ref.ay, n), r(ref.az, n), r(disturbance[0], n),
-             r(disturbance[1], n), r(disturbance[2], n)),
-            self._integral, self._packed, out)
+        k.pid_position(position_kernel_inputs(k, meas, ref, disturbance, n),
+                       self._integral, self._packed, out)
         return AttitudeSetpoint(out[0], out[1], ref.yaw, out[2])
 
 
@@ -173,14 +168,8 @@ class BatchedPidAttitudeLaw:
         """``step`` in one call of ``quad_kernels.control.pid_attitude`` (the same floats)."""
         k, n = self._kernel, self.cases
         assert k is not None
-        r = k.row
-        angles, rates = meas.euler, meas.euler_rates
         out = layout.rows(6, n)
-        k.pid_attitude(
-            (r(angles[0], n), r(angles[1], n), r(angles[2], n), r(setpoint[0], n),
-             r(setpoint[1], n), r(setpoint[2], n), r(rates[0], n), r(rates[1], n),
-             r(rates[2], n), r(disturbance[0], n), r(disturbance[1], n),
-             r(disturbance[2], n)),
-            self._integral, self._packed, out)
+        k.pid_attitude(attitude_kernel_inputs(k, meas, setpoint, disturbance, n),
+                       self._integral, self._packed, out)
         v, torque = out[:3], out[3:]
         return AttitudeCommand(ControlInput(setpoint.thrust, *as_tuple(torque)), as_tuple(v))

@@ -309,6 +309,17 @@ def attitude_bank(E, K, ins, out):
 
 
 # --- eso_mpc ---------------------------------------------------------------------------------
+@_jit(inline='always')
+def _reference_angles(ux, uy, yaw, neg_max_tilt, max_tilt):
+    """``laws.common.reference_angles`` (eq 25) of one case: (roll, pitch)."""
+    s, co = math.sin(yaw), math.cos(yaw)
+    roll = math.asin(_clamp_nonzero(ux * s - uy * co, -1.0, 1.0))
+    arg = (ux * co + uy * s) / math.cos(roll)
+    pitch = math.asin(_clamp_nonzero(arg, -1.0, 1.0))
+    return (_clamp_nonzero(roll, neg_max_tilt, max_tilt),
+            _clamp_nonzero(pitch, neg_max_tilt, max_tilt))
+
+
 @_jit()
 def eso_mpc_position(ins, integral, C, Z, XY, out):
     """``BatchedEsoMpcPositionLaw.step``: roll, pitch and thrust into ``out`` (3, B); the
@@ -354,15 +365,8 @@ def eso_mpc_position(ins, integral, C, Z, XY, out):
                                           buf[21, j], b_xy)
                 ux = mx + acc0 - comp0                       # eq 24
                 uy = my + acc1 - comp1
-            # reference_angles (eq 25)
-            yaw = buf[7, j]
-            s, co = math.sin(yaw), math.cos(yaw)
-            roll = math.asin(_clamp_nonzero(ux * s - uy * co, -1.0, 1.0))
-            arg = (ux * co + uy * s) / math.cos(roll)
-            pitch = math.asin(_clamp_nonzero(arg, -1.0, 1.0))
-            buf[23, j] = _clamp_nonzero(roll, c[NEG_MAX_TILT], c[MAX_TILT])
-            buf[24, j] = _clamp_nonzero(pitch, c[NEG_MAX_TILT], c[MAX_TILT])
-            buf[25, j] = thrust
+            roll, pitch = _reference_angles(ux, uy, buf[7, j], c[NEG_MAX_TILT], c[MAX_TILT])
+            buf[23, j], buf[24, j], buf[25, j] = roll, pitch, thrust
             dt = c[DT]
             buf[20, j] = buf[20, j] + dt * e0
             buf[21, j] = buf[21, j] + dt * e1
@@ -398,17 +402,6 @@ def eso_mpc_attitude(ins, C, M, out):
 
 
 # --- pid -------------------------------------------------------------------------------------
-@_jit(inline='always')
-def _reference_angles(ux, uy, yaw, neg_max_tilt, max_tilt):
-    """``laws.common.reference_angles`` (eq 25) of one case: (roll, pitch)."""
-    s, co = math.sin(yaw), math.cos(yaw)
-    roll = math.asin(_clamp_nonzero(ux * s - uy * co, -1.0, 1.0))
-    arg = (ux * co + uy * s) / math.cos(roll)
-    pitch = math.asin(_clamp_nonzero(arg, -1.0, 1.0))
-    return (_clamp_nonzero(roll, neg_max_tilt, max_tilt),
-            _clamp_nonzero(pitch, neg_max_tilt, max_tilt))
-
-
 @_jit()
 def pid_position(ins, integral, C, out):
     """``BatchedPidPositionLaw.step``: roll, pitch and thrust into ``out`` (3, B); the

@@ -23,8 +23,3 @@ def rows(*shape: int, zeros: bool = False) -> np.ndarray:
     *lead, n = shape
     base = (np.zeros if zeros else np.empty)((*lead, n + PAD))
     return base[..., :n]
-
-
-def width(n: int) -> int:
-    """The padded row length for ``n`` cases (the stride of ``rows``' arrays, in doubles)."""
-    return n + PAD

@@ -15,7 +15,7 @@ numpy path when that is None (``QUAD_BATCH_KERNELS=0``).
   the numpy path's element-wise operations in its order, ``np.clip`` / ``np.maximum`` /
   ``np.minimum`` / ``%`` restated with numpy's rules for NaN and for equal values 0.0 /
   -0.0 (``_clip``, ``_maximum``, ``_minimum``, ``_wrap``).  They read and write ~60 rows
-  of B doubles at once: ``metrics.padded`` keeps those rows out of one cache set.
+  of B doubles at once: ``layout.rows`` keeps those rows out of one cache set.
 
 Same rules as ``quad_kernels.plant``: ``quad_kernels.jit`` (no fastmath, no parallel, cache=True),
 and nothing here calls a function defined in another file (numba keys its cache on this

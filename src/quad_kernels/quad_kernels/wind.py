@@ -25,7 +25,7 @@ so they are the very floats of the scalar model.
 * The unit normals are read from the (B, BLOCK * per_step + pad) buffer of ``BatchDryden``
   (each case's block contiguous, as its generator wrote it), at column ``base + j``.
 * Layout: the per-case numbers are rows of (B, k) arrays (``P``, ``K``), and the (k, B)
-  arrays the kernel writes (``y``, ``out``) have padded rows (``padded``), so its streams
+  arrays the kernel writes (``y``, ``out``) have padded rows (``layout.rows``), so its streams
   do not pile into a few cache sets.
 """
 from __future__ import annotations
@@ -200,12 +200,6 @@ def _outputs(out, P, i, yu, yv, yw):
     out[5, i] = yw
 
 
-def padded(k: int, n: int) -> np.ndarray:
-    """A (k, n) array of ``layout.rows`` (unpadded, the kernel timed up to 2x slower when
-    ``y`` and ``out`` sat at nearby heap offsets, mod 4 KB; padded it did not)."""
-    return layout.rows(k, n)
-
-
 def cache(wind: Any, constants: tuple[float, ...]
           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(P, Q, K) of ``dryden_step`` for ``wind``: its per-case constants (its own arrays'
@@ -234,11 +228,13 @@ def _row(x: Any, n: int) -> np.ndarray:
 def step(wind: Any, base: int, position: Sequence[Any], velocity: Sequence[Any],
          constants: tuple[float, ...]) -> np.ndarray:
     """An active step of ``wind`` through ``dryden_step``: ``wind.y`` advanced in place;
-    returns the step's (6, B) rows (vx, vy, vz, u, v, w), a fresh (``padded``) array.
+    returns the step's (6, B) rows (vx, vy, vz, u, v, w), a fresh ``layout.rows`` array.
     ``constants``: (FEET, the altitude bounds in feet, sqrt(3), 2 - sqrt(3)) of
     ``quad_wind.dryden``."""
     n = wind.n
-    out = padded(6, n)
+    # padded rows: unpadded, the kernel timed up to 2x slower when ``y`` and ``out`` sat at
+    # nearby heap offsets (mod 4 KB)
+    out = layout.rows(6, n)
     if wind.kernel_cache is None:
         wind.kernel_cache = cache(wind, constants)
     P, Q, K = wind.kernel_cache

@@ -37,4 +37,3 @@ def test_layout_rows_are_padded_contiguous_views():
     assert a.shape == (3, 5, 1024) and a.dtype.kind == 'f' and not a.any()
     assert a.strides == (8 * 5 * (1024 + layout.PAD), 8 * (1024 + layout.PAD), 8)
     assert all(r.flags.c_contiguous for r in a[1])
-    assert layout.width(1024) == 1024 + layout.PAD
